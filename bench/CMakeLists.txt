@@ -1,0 +1,5 @@
+# Google Benchmark programs for hot paths; each module adds its own below.
+file(GLOB bench_lists CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
+foreach(list ${bench_lists})
+  include(${list})
+endforeach()

@@ -1,0 +1,1 @@
+sirvio_add_module_tests(core DEPS sirvio_core)
