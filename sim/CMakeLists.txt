@@ -1,0 +1,1 @@
+sirvio_add_module(sim DEPS sirvio_core GDAL::GDAL)
