@@ -26,6 +26,20 @@ class Terrain {
   virtual std::optional<TerrainHit> intersect(const Eigen::Vector3d& origin,
                                               const Eigen::Vector3d& direction,
                                               double max_distance) const = 0;
+  // Like intersect(), for a consumer that resolves only detail larger than
+  // footprint_per_metre · s at distance s (a renderer's pixel): the terrain may leave out
+  // relief finer than that, which moves the hit by less than a footprint.
+  virtual std::optional<TerrainHit> intersectAtScale(const Eigen::Vector3d& origin,
+                                                     const Eigen::Vector3d& direction,
+                                                     double max_distance,
+                                                     double footprint_per_metre) const {
+    return intersect(origin, direction, max_distance);
+  }
+  // Normal smoothed to a footprint of `footprint` metres (relief finer than that is left
+  // out), so that shading does not alias.
+  virtual Eigen::Vector3d normalAtScale(double x, double y, double footprint) const {
+    return normal(x, y);
+  }
   // The (x, y) rectangle where the terrain is defined.
   virtual Eigen::AlignedBox2d bounds() const = 0;
   // Lowest and highest height over bounds(), for ray bounds and trajectory checks.
