@@ -1,0 +1,1 @@
+sirvio_add_module(factors DEPS sirvio_core Ceres::ceres)

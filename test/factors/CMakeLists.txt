@@ -1,0 +1,1 @@
+sirvio_add_module_tests(factors DEPS sirvio_factors GTest::gmock)
