@@ -1,0 +1,79 @@
+#pragma once
+
+#include <cstdint>
+
+#include "core/config.h"
+
+// The "frontend" section of a config file. Defaults follow xVIO (paper, "Feature tracking
+// and EKF-SLAM update") and the paper's range-feature selector (9×9 window, Fig. 7).
+namespace sirvio {
+
+// Online range-feature selection (paper, "Online range-features initialization").
+struct SelectorOptions {
+  int window = 9;            // w×w window of the spatial gradient matrix G
+  double threshold = 1500.0; // condition (1): λ_min(G) must exceed this, (grey level/px)²
+  int lookahead = 5;         // condition (2): N, the score must beat each of the next N
+  bool enabled = true;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("window", window, "odd window size of G around the LRF pixel", Check::atLeast(3));
+    v.field("threshold", threshold,
+            "min eigenvalue of G (gradients in grey levels per pixel) to create a range feature",
+            Check::nonNegative());
+    v.field("lookahead", lookahead, "N: the score must exceed each of the next N scores",
+            Check::between(1, 100));
+    v.field("enabled", enabled, "create range features from LRF readings");
+  }
+};
+
+struct FrontendOptions {
+  int fast_threshold = 20;  // xVIO default
+  int grid_rows = 4;
+  int grid_cols = 5;
+  int max_features = 150;  // ordinary features; range features come on top
+  double min_distance_px = 10.0;
+  double border_px = 12.0;
+  int pyramid_levels = 3;  // levels above the full-resolution image
+  int window_size = 21;
+  int max_iterations = 30;
+  double epsilon = 0.01;
+  double forward_backward_threshold_px = 0.5;
+  double ransac_threshold_px = 0.3;
+  double ransac_confidence = 0.99;
+  uint64_t ransac_seed = 1;
+  int min_track_length = 10;
+  SelectorOptions selector;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("fast_threshold", fast_threshold, "FAST intensity threshold", Check::between(1, 255));
+    v.field("grid_rows", grid_rows, "detection tiles, vertically", Check::between(1, 64));
+    v.field("grid_cols", grid_cols, "detection tiles, horizontally", Check::between(1, 64));
+    v.field("max_features", max_features, "ordinary tracks kept at most", Check::atLeast(1));
+    v.field("min_distance_px", min_distance_px, "new corners keep this far from tracks",
+            Check::nonNegative());
+    v.field("border_px", border_px, "tracks closer to the image edge are dropped",
+            Check::nonNegative());
+    v.field("pyramid_levels", pyramid_levels, "KLT pyramid levels above full resolution",
+            Check::between(0, 8));
+    v.field("window_size", window_size, "KLT window, pixels", Check::atLeast(5));
+    v.field("max_iterations", max_iterations, "KLT iterations per level", Check::atLeast(1));
+    v.field("epsilon", epsilon, "KLT convergence, pixels", Check::positive());
+    v.field("forward_backward_threshold_px", forward_backward_threshold_px,
+            "max distance after tracking forward then back", Check::positive());
+    v.field("ransac_threshold_px", ransac_threshold_px, "epipolar inlier distance, pixels",
+            Check::positive());
+    v.field("ransac_confidence", ransac_confidence, "RANSAC confidence",
+            Check{0.0, 1.0, true, true, {}});
+    v.field("ransac_seed", ransac_seed, "seed of the rotation-aided RANSAC sampler");
+    v.field("min_track_length", min_track_length,
+            "frames a track needs before it is offered to a back-end", Check::atLeast(1));
+    v.section("selector", selector);
+  }
+
+  // Checks the constraints a Check cannot express (odd windows); throws Error naming source.
+  void validate(const std::string& source = "frontend options") const;
+};
+
+}  // namespace sirvio
