@@ -23,7 +23,8 @@
 //       #timestamp,p_x,p_y,p_z,q_w,q_x,q_y,q_z,v_x,v_y,v_z,b_w_x,b_w_y,b_w_z,b_a_x,b_a_y,b_a_z
 //
 // Times are int64 nanoseconds in files and seconds inside; t = ns · 1e-9 and
-// ns = llround(t · 1e9), which round-trips exactly for any time below 10⁵ s.
+// ns = llround(t · 1e9): ns → t → ns is exact for any time below 10⁵ s. (EuRoC's Unix-epoch
+// times, about 1.4·10⁹ s, keep only about 0.2 µs in a double.)
 namespace sirvio {
 
 int64_t toNanoseconds(double t);
@@ -45,6 +46,9 @@ class DatasetReader {
  public:
   // `root` is SEQ (holding mav0/) or SEQ/mav0 itself.
   explicit DatasetReader(const std::string& root);
+  // As above, with `defaults` (e.g. the config's sensors section) for every field the
+  // sensor.yaml files do not give; a real EuRoC sequence has no gravity_W, for one.
+  DatasetReader(const std::string& root, const SensorOptions& defaults);
   ~DatasetReader();
   DatasetReader(DatasetReader&&) noexcept;
   DatasetReader& operator=(DatasetReader&&) noexcept;
@@ -60,8 +64,10 @@ class DatasetReader {
   size_t imageCount() const;
   size_t rangeCount() const;
 
-  // The next event in time order (IMU before an image or range of the same time); false at
-  // the end. Throws Error for a missing or unreadable image or one of the wrong size.
+  // The next event in time order (on equal times: IMU, then range, then image, so that an
+  // image's LRF reading is known when the image arrives); false at the end. Throws Error for
+  // a missing or unreadable image or one of the wrong size. A 3- or 4-channel 8-bit image is
+  // converted to grey; any other pixel type is an Error.
   bool next(DatasetEvent* event);
 
  private:

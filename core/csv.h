@@ -1,0 +1,51 @@
+#pragma once
+
+#include <cstdint>
+#include <fstream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+// Line-by-line reading and checked parsing of the CSV files sirvio reads (dataset indices,
+// estimates, FrameTracks). Every problem is an Error naming the file and the 1-based line.
+namespace sirvio::csv {
+
+// 17 significant digits: strtod/from_chars reads the printed text back to the same double.
+std::string formatDouble(double value);
+
+class Reader {
+ public:
+  // separator ',' splits at commas; ' ' splits at runs of blanks (TUM files). Fields are
+  // trimmed of blanks and of a trailing '\r' (files written on Windows, as some EuRoC ones).
+  explicit Reader(const std::string& path, char separator = ',');
+
+  // Advances to the next data row, skipping blank lines and lines starting with '#'.
+  bool next();
+
+  const std::string& path() const { return path_; }
+  int line() const { return line_; }
+  size_t columns() const { return fields_.size(); }
+  std::string_view field(size_t i) const { return fields_.at(i); }
+
+  // Throws unless the row has exactly n fields.
+  void expectColumns(size_t n) const;
+  // An integer field, no sign other than '-', no fraction.
+  int64_t int64At(size_t i, const char* name) const;
+  uint64_t uint64At(size_t i, const char* name) const;
+  // A finite number.
+  double doubleAt(size_t i, const char* name) const;
+  // A number that may be nan or inf (estimates of a diverged filter).
+  double anyDoubleAt(size_t i, const char* name) const;
+
+  [[noreturn]] void fail(const std::string& reason) const;
+
+ private:
+  std::string path_;
+  char separator_;
+  std::ifstream in_;
+  std::string text_;
+  std::vector<std::string_view> fields_;
+  int line_ = 0;
+};
+
+}  // namespace sirvio::csv
