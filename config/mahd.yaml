@@ -1,0 +1,45 @@
+# sirvio: the paper's Mars Science Helicopter descent setup (MAHD).
+# One section per module (sensors, sim, frontend, ekf, sliding, eval); each module documents
+# its own keys, and an unknown key or section is an error. Units are SI; angles in degrees
+# where the key says so. A field left out keeps the default compiled into sirvio.
+
+sensors:
+  # Unity camera of the paper: 640x480, 90 deg horizontal field of view, square pixels.
+  # fx = 0 derives fx = fy from the field of view and puts the principal point at the
+  # image centre, so that the aligned LRF beam falls on a whole pixel.
+  camera:
+    width: 640
+    height: 480
+    horizontal_fov_deg: 90
+    fx: 0
+    fy: 0
+    cx: 0
+    cy: 0
+    distortion: [0, 0, 0, 0]  # radial-tangential k1 k2 p1 p2; the simulated camera has none
+    rate_hz: 10
+    pixel_noise_sigma: 1      # 1 px shot noise (paper, Monte Carlo setup)
+    T_IC: [1, 0, 0, 0,
+           0, 1, 0, 0,
+           0, 0, 1, 0,
+           0, 0, 0, 1]        # camera into IMU, row-major 4x4
+
+  # MPU-9250 (paper, "Sensor noise specifications"), continuous-time densities.
+  imu:
+    rate_hz: 200
+    gyro_noise_density: 0.0013     # rad/s/sqrt(Hz)
+    gyro_random_walk: 0.00013      # rad/s^2/sqrt(Hz)
+    accel_noise_density: 0.0083    # m/s^2/sqrt(Hz)
+    accel_random_walk: 0.00083     # m/s^3/sqrt(Hz)
+
+  # DLEM-30 laser range finder: 1 m sigma, 10 m to 14 km; its beam is the camera axis.
+  lrf:
+    sigma: 1
+    min_range: 10
+    max_range: 14000
+    rate_hz: 10
+    T_CL: [1, 0, 0, 0,
+           0, 1, 0, 0,
+           0, 0, 1, 0,
+           0, 0, 0, 1]        # LRF into camera, row-major 4x4; the beam is the LRF z axis
+
+  gravity_W: [0, 0, -3.721]   # Mars, m/s^2

@@ -1,0 +1,102 @@
+#pragma once
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+
+// File helpers for the core tests: a per-test scratch folder, whole-file read/write, line
+// surgery, and a check that a call throws sirvio::Error with a given message.
+namespace sirvio::test {
+
+namespace fs = std::filesystem;
+
+// A fresh folder under the system temp dir, unique per test and process (CTest runs test
+// cases in parallel), removed at the end of the test.
+class TempDir {
+ public:
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = fs::temp_directory_path() /
+            ("sirvio_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" +
+             std::to_string(::getpid()));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    fs::remove_all(path_, ignored);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+
+  const fs::path& path() const { return path_; }
+  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  fs::path path_;
+};
+
+inline void writeFile(const fs::path& path, const std::string& text) {
+  fs::create_directories(path.parent_path());
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  ASSERT_TRUE(out.good()) << path;
+}
+
+inline std::string readFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline std::vector<std::string> readLines(const fs::path& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+inline void writeLines(const fs::path& path, const std::vector<std::string>& lines) {
+  std::string text;
+  for (const auto& line : lines) text += line + "\n";
+  writeFile(path, text);
+}
+
+// Replaces the 1-based line `number` of a file.
+inline void replaceLine(const fs::path& path, int number, const std::string& text) {
+  std::vector<std::string> lines = readLines(path);
+  ASSERT_LE(number, static_cast<int>(lines.size())) << path;
+  lines[number - 1] = text;
+  writeLines(path, lines);
+}
+
+// Passes when f() throws sirvio::Error whose what() contains every one of `needles`.
+template <class F>
+::testing::AssertionResult throwsError(F&& f, const std::vector<std::string>& needles) {
+  try {
+    f();
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    for (const auto& needle : needles)
+      if (what.find(needle) == std::string::npos)
+        return ::testing::AssertionFailure()
+               << "message \"" << what << "\" does not contain \"" << needle << "\"";
+    return ::testing::AssertionSuccess() << what;
+  } catch (const std::exception& e) {
+    return ::testing::AssertionFailure() << "threw a non-sirvio exception: " << e.what();
+  }
+  return ::testing::AssertionFailure() << "did not throw";
+}
+
+}  // namespace sirvio::test
+
+#define EXPECT_SIRVIO_ERROR(statement, ...) \
+  EXPECT_TRUE(::sirvio::test::throwsError([&] { statement; }, {__VA_ARGS__}))
