@@ -46,7 +46,7 @@ std::vector<bool> OutlierRejector::fundamental(const std::vector<Eigen::Vector2d
                        camera_.fy() * xy_curr[i].y() + camera_.cy());
   }
   std::vector<uchar> mask;
-  const cv::Mat F = cv::findFundamentalMat(a, b, cv::FM_RANSAC, options_.ransac_threshold_px,
+  const cv::Mat F = cv::findFundamentalMat(a, b, cv::USAC_ACCURATE, options_.ransac_threshold_px,
                                            options_.ransac_confidence, mask);
   if (F.empty() || mask.size() != n) return keep;
   for (size_t i = 0; i < n; ++i) keep[i] = mask[i] != 0;

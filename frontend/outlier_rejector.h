@@ -10,7 +10,8 @@
 #include "frontend/frontend_options.h"
 
 // RANSAC rejection of tracks that break the epipolar geometry between two consecutive images.
-// Without a rotation: a fundamental matrix (cv::findFundamentalMat, FM_RANSAC) on undistorted
+// Without a rotation: a fundamental matrix (cv::findFundamentalMat, USAC_ACCURATE: RANSAC with
+// local optimisation, which keeps more true inliers at a 0.3 px threshold) on undistorted
 // pixels. With the camera rotation from the IMU: the rotation is removed and only the
 // translation direction t remains, fixed by two points (t ⟂ x_curr × R x_prev for each);
 // a point whose derotated motion is below the threshold fits any t and is kept. In both cases

@@ -1,0 +1,1 @@
+sirvio_add_module_tests(frontend DEPS sirvio_frontend)
