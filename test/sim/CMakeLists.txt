@@ -1,0 +1,1 @@
+sirvio_add_module_tests(sim DEPS sirvio_sim)
