@@ -172,8 +172,13 @@ void ConfigReader::field(const char* key, Eigen::Isometry3d& value, const char*,
 }
 
 void ConfigReader::rejectUnknownKeys() const {
+  std::set<std::string> seen;
   for (const auto& item : node_) {
     const std::string key = item.first.as<std::string>();
+    // yaml-cpp keeps both entries of a repeated key and looks up the first: refuse it, or
+    // the second value would be silently ignored.
+    if (!seen.insert(key).second)
+      throw Error(file_, item.first.Mark().line + 1, "duplicate key '" + dotted(key) + "'");
     if (!claimed_.count(key)) {
       std::string known;
       for (const auto& k : claimed_) known += (known.empty() ? "" : ", ") + k;
@@ -216,8 +221,11 @@ ConfigFile::ConfigFile(YAML::Node root, std::string file)
   }
   if (!root_.IsMap()) throw Error(file_, root_.Mark().line + 1, "expected a map of sections");
   const auto& known = knownSections();
+  std::set<std::string> seen;
   for (const auto& item : root_) {
     const std::string key = item.first.as<std::string>();
+    if (!seen.insert(key).second)
+      throw Error(file_, item.first.Mark().line + 1, "duplicate section '" + key + "'");
     if (std::find(known.begin(), known.end(), key) == known.end()) {
       std::string names;
       for (const auto& k : known) names += (names.empty() ? "" : ", ") + k;

@@ -169,9 +169,9 @@ std::string transformYaml(const Eigen::Isometry3d& T) {
   for (int r = 0; r < 4; ++r) {
     for (int c = 0; c < 4; ++c) {
       s += csv::formatDouble(M(r, c));
-      if (r < 3 || c < 3) s += ", ";
+      if (c < 3) s += ", ";
     }
-    s += r < 3 ? "\n         " : "]\n";
+    s += r < 3 ? ",\n         " : "]\n";
   }
   return s;
 }

@@ -182,6 +182,14 @@ TEST(Config, UnknownSectionIsNamed) {
                     {"bad.yaml:2", "unknown section 'sensor'", "sensors"});
 }
 
+TEST(Config, DuplicateKeyIsRejected) {
+  TempDir dir;
+  expectConfigError(dir, "sensors:\n  imu:\n    rate_hz: 200\n    rate_hz: 400\n",
+                    {"bad.yaml:4", "duplicate key 'sensors.imu.rate_hz'"});
+  expectConfigError(dir, "sensors:\n  imu: {}\nsensors:\n  lrf: {}\n",
+                    {"bad.yaml:3", "duplicate section 'sensors'"});
+}
+
 TEST(Config, NonRigidTransformIsRejected) {
   TempDir dir;
   expectConfigError(dir,

@@ -629,6 +629,14 @@ TEST_F(BadDataset, NegativeNoiseDensity) {
                    "imu0.accelerometer_random_walk", "must be >= 0"});
 }
 
+TEST_F(BadDataset, DuplicateSensorYamlKey) {
+  std::vector<std::string> lines = test::readLines(mav0_ / "imu0/sensor.yaml");
+  lines.push_back("gyroscope_noise_density: -1");
+  test::writeLines(mav0_ / "imu0/sensor.yaml", lines);
+  expectLoadError({"imu0/sensor.yaml:" + std::to_string(lines.size()),
+                   "duplicate key 'imu0.gyroscope_noise_density'"});
+}
+
 TEST_F(BadDataset, TransformThatIsNoRotation) {
   std::string text = test::readFile(mav0_ / "cam0/sensor.yaml");
   const size_t at = text.find("data: [") + 7;

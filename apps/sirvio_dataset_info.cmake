@@ -1,0 +1,2 @@
+add_executable(sirvio_dataset_info ${CMAKE_CURRENT_LIST_DIR}/sirvio_dataset_info.cc)
+target_link_libraries(sirvio_dataset_info PRIVATE sirvio_core gflags)
