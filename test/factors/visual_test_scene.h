@@ -1,0 +1,147 @@
+#pragma once
+
+#include <ceres/gradient_checker.h>
+#include <ceres/manifold.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <random>
+#include <vector>
+
+#include "core/so3.h"
+#include "factors/anchored_inverse_depth.h"
+#include "factors/pose_manifold.h"
+#include "test/support/jacobian_check.h"
+
+// Shared scene helpers for the visual factor tests: a descending helicopter whose camera looks
+// down (Mars descent geometry, ARCHITECTURE.md), perturbations matching the pose manifold, and
+// a column-scaled wrapper around expectJacobianNear.
+namespace sirvio::test {
+
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+
+inline double uniform(std::mt19937_64& rng, double lo, double hi) {
+  return std::uniform_real_distribution<double>(lo, hi)(rng);
+}
+
+inline Eigen::Vector3d randomVector(std::mt19937_64& rng, double scale) {
+  return Eigen::Vector3d(uniform(rng, -scale, scale), uniform(rng, -scale, scale),
+                         uniform(rng, -scale, scale));
+}
+
+// A rotation by an angle of at most max_angle about a random axis.
+inline Eigen::Matrix3d randomRotation(std::mt19937_64& rng, double max_angle) {
+  Eigen::Vector3d axis = randomVector(rng, 1.0);
+  if (axis.norm() < 1e-3) axis = Eigen::Vector3d::UnitX();
+  return so3::Exp(axis.normalized() * uniform(rng, 0.0, max_angle));
+}
+
+inline Eigen::Isometry3d makePose(const Eigen::Matrix3d& R, const Eigen::Vector3d& p) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R;
+  T.translation() = p;
+  return T;
+}
+
+// T ⊞ δ with the pose manifold's convention: p + δp, R·Exp(δθ).
+inline Eigen::Isometry3d perturb(const Eigen::Isometry3d& T, const Eigen::VectorXd& delta) {
+  return makePose(T.linear() * so3::Exp(delta.tail<3>()), T.translation() + delta.head<3>());
+}
+
+// The camera looking straight down with the IMU level: R_IC maps the camera's
+// (x right, y down, z forward) onto the IMU's (x, −y, −z).
+inline Eigen::Matrix3d nadirCameraInImu() {
+  return Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
+}
+
+// A camera-IMU extrinsic near the nadir mount, with a lever arm of tens of centimetres.
+inline Eigen::Isometry3d randomExtrinsics(std::mt19937_64& rng, double max_angle = 0.1) {
+  return makePose(nadirCameraInImu() * randomRotation(rng, max_angle), randomVector(rng, 0.3));
+}
+
+// An IMU pose at `altitude` over the origin region, tilted by at most max_tilt.
+inline Eigen::Isometry3d randomImuPose(std::mt19937_64& rng, double altitude, double max_tilt) {
+  const Eigen::Matrix3d yaw =
+      Eigen::AngleAxisd(uniform(rng, -M_PI, M_PI), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return makePose(yaw * randomRotation(rng, max_tilt),
+                  Eigen::Vector3d(uniform(rng, -500, 500), uniform(rng, -500, 500), altitude));
+}
+
+// The 7-double pose block of T.
+inline std::vector<double> poseBlock(const Eigen::Isometry3d& T) {
+  std::vector<double> x(7);
+  setPose(T.translation(), so3::toQuaternion(T.linear()), x.data());
+  return x;
+}
+
+// expectJacobianNear on the reparameterization δ = S·δ' (S = diag(scales)): J·S against the
+// numeric Jacobian of δ' ↦ f(S·δ'). Scales bring each column to the size of its effect
+// (metres of position against radians, ρ against its own magnitude), so that the shared
+// tolerance rel_tol·max(1, |J|max) is relative for every column and the step stays small
+// against each variable's scale (a step of 1e-4 on ρ = 1e-5 would cross zero).
+inline ::testing::AssertionResult scaledJacobianNear(const Eigen::MatrixXd& J,
+                                                     const VectorFunction& f,
+                                                     const Eigen::VectorXd& scales,
+                                                     double rel_tol = 1e-6) {
+  const VectorFunction f_scaled = [&](const Eigen::VectorXd& d) {
+    return f(Eigen::VectorXd(scales.asDiagonal() * d));
+  };
+  return jacobianNear(Eigen::MatrixXd(J * scales.asDiagonal()), f_scaled,
+                      static_cast<int>(scales.size()), rel_tol);
+}
+
+// Runs ceres::GradientChecker with PoseManifold on the blocks flagged in is_pose.
+//
+// Two adjustments to its defaults. Its Ridders differentiation starts at
+// max(|x|, initial_step)·initial_step·2⁵ per coordinate; the default 1e-2 would step ρ = 1e-3
+// to −0.3, behind the anchor, so the tests start it far smaller. And its entry-wise relative
+// test fails on entries that are structurally ~0 (a tiny rotation makes some exactly 1e-10),
+// where only round-off is compared; so an entry-wise failure is re-judged per block, against
+// relative_precision · (the block's largest entry). The entry-wise relative accuracy of small
+// columns is what the column-scaled model tests check.
+inline ::testing::AssertionResult passesGradientChecker(
+    const ceres::CostFunction& cost, const std::vector<double*>& blocks,
+    const std::vector<bool>& is_pose, double relative_precision = 1e-6,
+    double initial_step = 1e-7) {
+  static const PoseManifold pose_manifold;
+  std::vector<const ceres::Manifold*> manifolds;
+  for (bool pose : is_pose) manifolds.push_back(pose ? &pose_manifold : nullptr);
+  ceres::NumericDiffOptions options;
+  options.ridders_relative_initial_step_size = initial_step;
+  ceres::GradientChecker checker(&cost, &manifolds, options);
+  ceres::GradientChecker::ProbeResults results;
+  if (checker.Probe(blocks.data(), relative_precision, &results)) {
+    return ::testing::AssertionSuccess();
+  }
+  if (!results.return_value || results.local_numeric_jacobians.size() != blocks.size()) {
+    return ::testing::AssertionFailure() << results.error_log;
+  }
+  // Probe also fails when the residual differs with and without Jacobians; rule that out.
+  std::vector<double> r_plain(cost.num_residuals()), r_with(cost.num_residuals());
+  std::vector<std::vector<double>> J(blocks.size());
+  std::vector<double*> J_ptr;
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    J[b].resize(cost.num_residuals() * cost.parameter_block_sizes()[b]);
+    J_ptr.push_back(J[b].data());
+  }
+  if (!cost.Evaluate(blocks.data(), r_plain.data(), nullptr) ||
+      !cost.Evaluate(blocks.data(), r_with.data(), J_ptr.data()) || r_plain != r_with) {
+    return ::testing::AssertionFailure() << "residual differs with Jacobians\n"
+                                         << results.error_log;
+  }
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const Eigen::MatrixXd& numeric = results.local_numeric_jacobians[b];
+    const double scale = numeric.cwiseAbs().maxCoeff();
+    const double worst = (results.local_jacobians[b] - numeric).cwiseAbs().maxCoeff();
+    if (worst > relative_precision * scale) {
+      return ::testing::AssertionFailure()
+             << "block " << b << ": worst |diff| " << worst << " > " << relative_precision
+             << " x " << scale << "\n"
+             << results.error_log;
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+}  // namespace sirvio::test
