@@ -178,16 +178,12 @@ void FeatureTracker::createRangeFeature(size_t frame_index) {
 }
 
 void FeatureTracker::detectNew(const cv::Mat& image) {
-  std::vector<cv::Point2f> existing;
-  existing.reserve(tracks_.size());
-  int ordinary = 0;
-  for (const auto& t : tracks_) {
-    existing.push_back(t.px);
-    if (!t.is_range_feature) ++ordinary;
-  }
+  std::vector<cv::Point2f> ordinary, ranged;
+  ordinary.reserve(tracks_.size());
+  for (const auto& t : tracks_) (t.is_range_feature ? ranged : ordinary).push_back(t.px);
   // Range features come on top of max_features: they never cost an ordinary slot.
-  const int budget = options_.max_features - ordinary;
-  for (const auto& p : detector_.detect(image, existing, budget))
+  const int budget = options_.max_features - static_cast<int>(ordinary.size());
+  for (const auto& p : detector_.detect(image, ordinary, budget, ranged))
     tracks_.push_back(Track{next_id_++, p, normalized(p), 1, false, 0.0});
 }
 

@@ -22,7 +22,8 @@ GridFastDetector::GridFastDetector(const FrontendOptions& options) : options_(op
 
 std::vector<cv::Point2f> GridFastDetector::detect(const cv::Mat& image,
                                                   const std::vector<cv::Point2f>& existing,
-                                                  int budget) const {
+                                                  int budget,
+                                                  const std::vector<cv::Point2f>& masked_only) const {
   std::vector<cv::Point2f> out;
   if (budget <= 0) return out;
   const int rows = options_.grid_rows, cols = options_.grid_cols;
@@ -40,23 +41,21 @@ std::vector<cv::Point2f> GridFastDetector::detect(const cv::Mat& image,
     const int r = std::clamp(static_cast<int>(p.y * rows / image.rows), 0, rows - 1);
     return r * cols + c;
   };
-  auto take = [&](const cv::Point2f& p) {
+  auto mask = [&](const cv::Point2f& p) {
     if (radius > 0) cv::circle(free, cv::Point(cvRound(p.x), cvRound(p.y)), radius, 0, -1);
+  };
+  auto take = [&](const cv::Point2f& p) {
+    mask(p);
     ++count[tileOf(p)];
   };
   for (const auto& p : existing) take(p);
+  for (const auto& p : masked_only) mask(p);
 
-  // Tiles with the fewest points first, so that the budget goes where tracks were lost.
-  std::vector<int> order(tiles);
-  for (int i = 0; i < tiles; ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return count[a] < count[b]; });
-
+  // Candidates of every tile below its share, strongest first.
+  std::vector<std::vector<Candidate>> candidates(tiles);
   std::vector<cv::KeyPoint> keypoints;
-  std::vector<Candidate> candidates;
-  for (int tile : order) {
-    if (budget <= 0) break;
-    int want = std::min(share - count[tile], budget);
-    if (want <= 0) continue;
+  for (int tile = 0; tile < tiles; ++tile) {
+    if (count[tile] >= share) continue;
     const int r = tile / cols, c = tile % cols;
     const cv::Rect cell(c * image.cols / cols, r * image.rows / rows,
                         (c + 1) * image.cols / cols - c * image.cols / cols,
@@ -68,24 +67,41 @@ std::vector<cv::Point2f> GridFastDetector::detect(const cv::Mat& image,
         cv::Rect(0, 0, image.cols, image.rows);
     keypoints.clear();
     cv::FAST(image(search), keypoints, options_.fast_threshold, true);
-    candidates.clear();
+    auto& list = candidates[tile];
     for (const auto& kp : keypoints) {
       const cv::Point2f p(kp.pt.x + search.x, kp.pt.y + search.y);
       if (!cell.contains(cv::Point(cvRound(p.x), cvRound(p.y)))) continue;
       if (p.x < border || p.y < border || p.x > image.cols - 1 - border ||
           p.y > image.rows - 1 - border)
         continue;
-      candidates.push_back({p, kp.response});
+      list.push_back({p, kp.response});
     }
-    std::sort(candidates.begin(), candidates.end(),
+    std::sort(list.begin(), list.end(),
               [](const Candidate& a, const Candidate& b) { return a.response > b.response; });
-    for (const auto& cand : candidates) {
-      if (want <= 0) break;
-      if (min_d > 0.0f && free.at<uint8_t>(cvRound(cand.pt.y), cvRound(cand.pt.x)) == 0) continue;
-      out.push_back(cand.pt);
-      take(cand.pt);
-      --want;
-      --budget;
+  }
+
+  // Round robin, one corner per tile and round, emptiest tiles first: the budget spreads over
+  // the image instead of filling the first tiles.
+  std::vector<int> order(tiles);
+  for (int i = 0; i < tiles; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return count[a] < count[b]; });
+  std::vector<size_t> next(tiles, 0);
+  bool progress = true;
+  while (budget > 0 && progress) {
+    progress = false;
+    for (int tile : order) {
+      if (budget <= 0) break;
+      if (count[tile] >= share) continue;
+      auto& list = candidates[tile];
+      while (next[tile] < list.size()) {
+        const cv::Point2f p = list[next[tile]++].pt;
+        if (min_d > 0.0f && free.at<uint8_t>(cvRound(p.y), cvRound(p.x)) == 0) continue;
+        out.push_back(p);
+        take(p);
+        --budget;
+        progress = true;
+        break;
+      }
     }
   }
   return out;
