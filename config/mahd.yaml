@@ -43,3 +43,43 @@ sensors:
            0, 0, 0, 1]        # LRF into camera, row-major 4x4; the beam is the LRF z axis
 
   gravity_W: [0, 0, -3.721]   # Mars, m/s^2
+
+# Simulator (sim/, docs/sim_stream.md): the paper's Monte Carlo descents over procedural
+# Mars canyon terrain. sirvio_sim --config config/mahd.yaml --seed 7 --out DIR
+sim:
+  mode: images        # images: rendered frames; features: FrameTracks without rendering
+  duration: 0         # s to simulate; 0: the whole descent (about 211 s, 2108 frames)
+  terrain:
+    type: canyon      # canyon | flat | tilted | dtm (see sim/terrain_options.h)
+    seed: 1
+  render:
+    threads: 1
+  # MAHD descent (paper, "Monte Carlo analysis setup"): landing point drawn on the terrain,
+  # end 200 m above the ground below it, v = [vx, vy, -56] m/s with vx, vy ~ N(0, 15^2),
+  # start 12000 m above the landing point, camera looking straight down; resampled until the
+  # terrain fills the whole field of view and the LRF stays within its range throughout.
+  trajectory:
+    type: mahd_descent
+    start_altitude: 12000
+    end_altitude: 200
+    vertical_velocity: -56
+    horizontal_velocity_sigma: 15
+    yaw_deg: 0
+    landing_margin: 1000
+    max_attempts: 1000
+    require_lrf: true
+    check_interval: 1
+    fov_check_rays: 5
+  noise:
+    imu: true         # white noise and bias walks from sensors.imu
+    lrf: true         # N(0, sensors.lrf.sigma^2)
+    pixels: true      # features mode: N(0, sensors.camera.pixel_noise_sigma^2) per axis
+    image_sigma: 1    # grey levels of additive Gaussian image noise
+    initial_gyro_bias: [0, 0, 0]
+    initial_accel_bias: [0, 0, 0]
+  features:           # features mode only
+    num_features: 150
+    min_pixel_distance: 15
+    border: 8
+    range_feature_rate_hz: 1
+    occlusion_tolerance: 0.5
