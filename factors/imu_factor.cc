@@ -114,27 +114,29 @@ bool ImuCostFunction::Evaluate(double const* const* parameters, double* residual
                                  want && jacobians[1] ? &Jsi : nullptr,
                                  want && jacobians[2] ? &Jpj : nullptr,
                                  want && jacobians[3] ? &Jsj : nullptr);
+  // W = L⁻¹ is lower triangular; the triangular products halve the whitening cost.
+  const auto W = sqrt_information_.triangularView<Eigen::Lower>();
   Eigen::Map<Vector15> residual_out(residuals);
-  residual_out = sqrt_information_ * r;
+  residual_out = W * r;
   if (!want) return true;
   using Ambient15x7 = Eigen::Matrix<double, 15, 7, Eigen::RowMajor>;
   using Ambient15x9 = Eigen::Matrix<double, 15, 9, Eigen::RowMajor>;
   // Tangent Jacobians to the ambient ones Ceres expects: J_t · MinusJacobian(x).
   if (jacobians[0]) {
     Eigen::Map<Ambient15x7> J(jacobians[0]);
-    J = sqrt_information_ * Jpi * poseMinusJacobian(parameters[0]);
+    J = Matrix15x6(W * Jpi) * poseMinusJacobian(parameters[0]);
   }
   if (jacobians[1]) {
     Eigen::Map<Ambient15x9> J(jacobians[1]);
-    J = sqrt_information_ * Jsi;
+    J = W * Jsi;
   }
   if (jacobians[2]) {
     Eigen::Map<Ambient15x7> J(jacobians[2]);
-    J = sqrt_information_ * Jpj * poseMinusJacobian(parameters[2]);
+    J = Matrix15x6(W * Jpj) * poseMinusJacobian(parameters[2]);
   }
   if (jacobians[3]) {
     Eigen::Map<Ambient15x9> J(jacobians[3]);
-    J = sqrt_information_ * Jsj;
+    J = W * Jsj;
   }
   return true;
 }
