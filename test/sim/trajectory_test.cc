@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/so3.h"
+#include "sim/terrain_factory.h"
 #include "test/sim/analytic_terrain.h"
 
 namespace sirvio::sim {
@@ -192,6 +193,52 @@ TEST(HorizontalTrajectory, LevelFlightTwelveKilometresAboveFlatGround) {
     EXPECT_NEAR(t.position(time).z() - terrain.height(0, 0), 12000.0, 1e-9);
   const Eigen::Matrix3d R_WC = t.orientation() * sensors.camera.T_IC.linear();
   EXPECT_NEAR((R_WC.col(2) - Eigen::Vector3d(0, 0, -1)).norm(), 0.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace sirvio::sim
+
+namespace sirvio::sim {
+namespace {
+
+// The procedural canyon (relief of several km, steep walls): every sampled descent keeps
+// the terrain in the whole view and the LRF in range, checked here at other times and with
+// more rays than the sampler uses.
+TEST(MahdSampler, CanyonDescentsMeetTheConstraintsForManySeeds) {
+  TerrainOptions t;
+  t.grid_spacing_m = 160.0;  // coarse posts build fast; the relief stays the canyon's
+  const auto terrain = makeTerrain(t);
+  const SensorOptions sensors;
+  const PinholeCamera camera = sensors.camera.camera();
+  const TrajectoryOptions o;
+  int resampled = 0;
+  for (uint64_t seed = 100; seed < 110; ++seed) {
+    const TrajectorySample s = makeTrajectory(o, *terrain, sensors, seed);
+    resampled += s.attempts > 1;
+    const auto& traj = s.trajectory;
+    EXPECT_NEAR(s.landing_point_W.z(),
+                terrain->height(s.landing_point_W.x(), s.landing_point_W.y()), 1e-9);
+    const Eigen::Vector3d end = traj.position(traj.duration());
+    EXPECT_NEAR(end.z() - s.landing_point_W.z(), 200.0, 1e-6);
+    EXPECT_NEAR(traj.position(0).z() - s.landing_point_W.z(), 12000.0, 1e-6);
+    for (double time = 0.37; time < traj.duration(); time += 7.3) {
+      const Eigen::Isometry3d T_WC = traj.T_WI(time) * sensors.camera.T_IC;
+      for (int i = 0; i <= 8; ++i) {
+        for (int j = 0; j <= 6; ++j) {
+          const Eigen::Vector2d px(i * (camera.width() - 1) / 8.0, j * (camera.height() - 1) / 6.0);
+          const Eigen::Vector3d d = (T_WC.linear() * camera.unproject(px)).normalized();
+          const auto hit = terrain->intersect(T_WC.translation(), d, 1e6);
+          ASSERT_TRUE(hit) << "seed " << seed << " t " << time;
+          EXPECT_TRUE(terrain->bounds().contains(hit->point.head<2>()));
+        }
+      }
+      const auto beam = terrain->intersect(T_WC.translation(), T_WC.linear().col(2), 1e6);
+      ASSERT_TRUE(beam);
+      EXPECT_LE(beam->distance, sensors.lrf.max_range);
+      EXPECT_GE(beam->distance, sensors.lrf.min_range);
+    }
+  }
+  RecordProperty("resampled_descents", resampled);
 }
 
 }  // namespace
