@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <random>
 #include <vector>
 
@@ -97,8 +98,9 @@ inline ::testing::AssertionResult scaledJacobianNear(const Eigen::MatrixXd& J,
 // max(|x|, initial_step)·initial_step·2⁵ per coordinate; the default 1e-2 would step ρ = 1e-3
 // to −0.3, behind the anchor, so the tests start it far smaller. And its entry-wise relative
 // test fails on entries that are structurally ~0 (a tiny rotation makes some exactly 1e-10),
-// where only round-off is compared; so an entry-wise failure is re-judged per block, against
-// relative_precision · (the block's largest entry). The entry-wise relative accuracy of small
+// (or a whole block: a pose shared by beam and facet moves both rigidly), where only
+// round-off is compared; so an entry-wise failure is re-judged against relative_precision ·
+// (the largest entry of the whole Jacobian). The entry-wise relative accuracy of small
 // columns is what the column-scaled model tests check.
 inline ::testing::AssertionResult passesGradientChecker(
     const ceres::CostFunction& cost, const std::vector<double*>& blocks,
@@ -130,9 +132,12 @@ inline ::testing::AssertionResult passesGradientChecker(
     return ::testing::AssertionFailure() << "residual differs with Jacobians\n"
                                          << results.error_log;
   }
+  double scale = 0.0;
+  for (const Eigen::MatrixXd& numeric : results.local_numeric_jacobians) {
+    scale = std::max(scale, numeric.cwiseAbs().maxCoeff());
+  }
   for (size_t b = 0; b < blocks.size(); ++b) {
     const Eigen::MatrixXd& numeric = results.local_numeric_jacobians[b];
-    const double scale = numeric.cwiseAbs().maxCoeff();
     const double worst = (results.local_jacobians[b] - numeric).cwiseAbs().maxCoeff();
     if (worst > relative_precision * scale) {
       return ::testing::AssertionFailure()
