@@ -82,4 +82,5 @@ sim:
     min_pixel_distance: 15
     border: 8
     range_feature_rate_hz: 1
+    max_range_features: 3
     occlusion_tolerance: 0.5

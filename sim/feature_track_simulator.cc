@@ -64,21 +64,22 @@ FrameTracks FeatureTrackSimulator::step(double t, const Eigen::Isometry3d& T_WI,
   // Keep the tracks that are still visible.
   std::vector<Track> kept;
   std::vector<Eigen::Vector2d> taken;
-  int ordinary = 0;
+  int ordinary = 0, ranged = 0;
   for (Track& track : tracks_) {
     Eigen::Vector2d uv;
     if (!visible(T_WC, track.p_W, &uv)) continue;
     ++track.length;
     frame.obs.push_back(observe(track, uv));
     taken.push_back(uv);
-    if (!track.is_range_feature) ++ordinary;
+    (track.is_range_feature ? ranged : ordinary) += 1;
     kept.push_back(track);
   }
   tracks_ = std::move(kept);
 
   // A range feature where the beam meets the terrain, at the configured rate, when the LRF
-  // read a range at this frame.
-  if (options_.range_feature_rate_hz > 0.0 && range &&
+  // read a range at this frame and fewer than max_range_features are alive.
+  const bool room = options_.max_range_features == 0 || ranged < options_.max_range_features;
+  if (options_.range_feature_rate_hz > 0.0 && range && room &&
       (!next_range_feature_t_ || t >= *next_range_feature_t_ - 1e-9)) {
     const Eigen::Isometry3d T_WL = T_WC * T_CL_;
     const auto hit = terrain_->intersect(T_WL.translation(), T_WL.linear().col(2), max_range_);

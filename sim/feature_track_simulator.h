@@ -28,6 +28,7 @@ struct FeatureTrackOptions {
   double min_pixel_distance = 15.0;  // between a new feature and any tracked one, px
   double border = 8.0;               // px kept free at the image border
   double range_feature_rate_hz = 1.0;  // new range features per second (0: none)
+  int max_range_features = 3;          // alive at once (0: no limit), as a SLAM cap would
   double occlusion_tolerance = 0.5;  // m, plus 1e-4 of the distance, for the visibility ray
 
   template <class V>
@@ -38,6 +39,8 @@ struct FeatureTrackOptions {
     v.field("border", border, "px kept free at the image border", Check::nonNegative());
     v.field("range_feature_rate_hz", range_feature_rate_hz,
             "range features per second (0: none)", Check::nonNegative());
+    v.field("max_range_features", max_range_features,
+            "range features alive at once (0: no limit)", Check::atLeast(0));
     v.field("occlusion_tolerance", occlusion_tolerance,
             "m (plus 1e-4 of the distance) a visibility ray may fall short", Check::positive());
   }

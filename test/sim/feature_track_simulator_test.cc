@@ -28,6 +28,7 @@ TEST(FeatureTrackSimulator, ObservationsAreTrueProjectionsPlusPixelNoise) {
   auto terrain = std::make_shared<PlaneTerrain>(0.0, 0.05, -0.02);
   SensorOptions sensors;
   FeatureTrackOptions o;
+  o.max_range_features = 0;
   FeatureTrackSimulator sim(terrain, sensors, o, 11);
   LrfModel lrf(sensors.lrf, sensors.camera.T_IC, terrain, 3, true);
   const PinholeCamera camera = sensors.camera.camera();
@@ -160,6 +161,28 @@ TEST(FeatureTrackSimulator, NeverObservesPointsHiddenBehindACanyonWall) {
   }
   EXPECT_GT(floor_observations, 100);
   EXPECT_GT(occlusion_losses, 10);
+}
+
+TEST(FeatureTrackSimulator, RangeFeaturesAliveAtOnceAreCapped) {
+  auto terrain = std::make_shared<PlaneTerrain>(0.0);
+  SensorOptions sensors;
+  FeatureTrackOptions o;
+  o.range_feature_rate_hz = 5.0;
+  o.max_range_features = 2;
+  FeatureTrackSimulator sim(terrain, sensors, o, 8);
+  const ConstantVelocityTrajectory traj({0, 0, 3000}, {10, 0, -56},
+                                        cameraDownAttitude(sensors.camera.T_IC, 0.0), 10.0);
+  int created = 0;
+  for (int k = 0; k < 30; ++k) {
+    const FrameTracks f = sim.step(0.1 * k, traj.T_WI(0.1 * k), RangeSample{0.1 * k, 3000.0});
+    int alive = 0;
+    for (const Observation& obs : f.obs) {
+      alive += obs.is_range_feature;
+      created += obs.is_range_feature && obs.track_length == 1;
+    }
+    EXPECT_LE(alive, 2);
+  }
+  EXPECT_EQ(created, 2);  // both stay in view near the image centre for the 3 s
 }
 
 TEST(FeatureTrackSimulator, SameSeedSameTracks) {
