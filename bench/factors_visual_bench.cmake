@@ -1,0 +1,1 @@
+sirvio_add_benchmark(factors_visual_bench DEPS sirvio_factors)
