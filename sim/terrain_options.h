@@ -24,7 +24,8 @@ struct TerrainOptions {
   int canyon_branches = 3;              // side chasmata off the main trough
   double roughness_m = 250.0;           // fBm amplitude at the largest wavelength
   double crater_density = 1.0;          // craters per 100 km² with radius >= 1 km
-  double detail_amplitude_m = 1.5;      // amplitude of the first sub-grid detail octave
+  double detail_amplitude_m = 3.2;      // amplitude of the first sub-grid octave (wavelength
+                                        // 2 grid spacings); 0 turns detail off
   double detail_min_wavelength_m = 0.25;
 
   // flat: z = flat_height_m everywhere inside a square of size_m.

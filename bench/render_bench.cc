@@ -1,0 +1,61 @@
+// Frames per second of the terrain renderer at 640×480 over the default canyon terrain,
+// looking straight down from 12000 m and from 200 m above the ground, with 1 and 2 threads.
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "core/sensor_options.h"
+#include "sim/terrain_factory.h"
+#include "sim/terrain_renderer.h"
+
+namespace {
+
+using sirvio::sim::Terrain;
+
+std::shared_ptr<const Terrain> canyon() {
+  static const auto terrain = sirvio::sim::makeTerrain(sirvio::sim::TerrainOptions{});
+  return terrain;
+}
+
+// Nadir camera: C's z axis along -z of W, x along +x, y along -y.
+Eigen::Isometry3d nadir(double x, double y, double z) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  T.translation() = Eigen::Vector3d(x, y, z);
+  return T;
+}
+
+void BM_Render(benchmark::State& state) {
+  const double altitude = static_cast<double>(state.range(0));
+  sirvio::sim::RenderOptions options;
+  options.threads = static_cast<int>(state.range(1));
+  const auto terrain = canyon();
+  const sirvio::sim::TerrainRenderer renderer(terrain, options);
+  const sirvio::PinholeCamera camera = sirvio::CameraOptions{}.camera();
+  // A spot on the canyon floor's edge, so that walls are in view from 12 km.
+  const double x = 1500.0, y = 2500.0;
+  double step = 0.0;
+  for (auto _ : state) {
+    // Move a little each frame, as in a descent, so nothing is cached between frames.
+    const double px = x + step, py = y + 0.5 * step;
+    step += 3.0;
+    const cv::Mat image =
+        renderer.render(camera, nadir(px, py, terrain->height(px, py) + altitude));
+    benchmark::DoNotOptimize(image.data);
+  }
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()),
+                                             benchmark::Counter::kIsRate);
+}
+
+}  // namespace
+
+BENCHMARK(BM_Render)
+    ->ArgNames({"altitude_m", "threads"})
+    ->Args({12000, 1})
+    ->Args({200, 1})
+    ->Args({12000, 2})
+    ->Args({200, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+BENCHMARK_MAIN();

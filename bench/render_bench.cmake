@@ -1,0 +1,1 @@
+sirvio_add_benchmark(render_bench DEPS sirvio_sim)
