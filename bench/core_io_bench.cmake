@@ -1,0 +1,1 @@
+sirvio_add_benchmark(core_io_bench DEPS sirvio_core)
