@@ -169,6 +169,12 @@ void FeatureTracker::createRangeFeature(size_t frame_index) {
     record.times.push_back(buffer_[k].t);
     record.pixels.emplace_back(px.x, px.y);
   }
+  const double min_sep = options_.selector.min_separation_px;
+  for (const auto& other : tracks_) {
+    if (!other.is_range_feature) continue;
+    const cv::Point2f d = other.px - px;
+    if (d.x * d.x + d.y * d.y < min_sep * min_sep) return;
+  }
   Track t{next_id_++, px, normalized(px), static_cast<int>(buffer_.size()), true, record.range};
   record.track_id = t.id;
   tracks_.push_back(t);

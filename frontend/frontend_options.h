@@ -13,6 +13,7 @@ struct SelectorOptions {
   int window = 9;            // w×w window of the spatial gradient matrix G
   double threshold = 1500.0; // condition (1): λ_min(G) must exceed this, (grey level/px)²
   int lookahead = 5;         // condition (2): N, the score must beat each of the next N
+  double min_separation_px = 20.0;  // no new range feature this close to a live one
   bool enabled = true;
 
   template <class V>
@@ -23,6 +24,11 @@ struct SelectorOptions {
             Check::nonNegative());
     v.field("lookahead", lookahead, "N: the score must exceed each of the next N scores",
             Check::between(1, 100));
+    v.field("min_separation_px", min_separation_px,
+            "a triggered frame creates no range feature within this distance (in the present "
+            "image) of a live range feature: on the falling side of a score peak the LRF still "
+            "sees the same ground",
+            Check::nonNegative());
     v.field("enabled", enabled, "create range features from LRF readings");
   }
 };

@@ -46,6 +46,7 @@ FrontendOptions options() {
   o.fast_threshold = 8;  // the smooth test texture has softer corners than real ground
   o.selector.threshold = 0.0;  // every strict peak of the score triggers
   o.selector.lookahead = 3;
+  o.selector.min_separation_px = 0.0;  // every trigger creates a feature
   return o;
 }
 
@@ -164,6 +165,24 @@ TEST(FeatureTracker, RangeFeaturesEnterWithTheirHistoryAndRange) {
     if (!run.scores[k].triggered) continue;
     for (int i = 1; i <= n; ++i) EXPECT_GT(run.scores[k].score, run.scores[k + i].score);
   }
+}
+
+TEST(FeatureTracker, MinSeparationSuppressesDuplicateRangeFeatures) {
+  FrontendOptions o = options();
+  o.selector.min_separation_px = 1000.0;  // at most one live range feature
+  const TrackerRun run = runSequence(24, o);
+  size_t triggered = 0, created = 0;
+  for (const auto& s : run.scores) {
+    triggered += s.triggered;
+    created += s.created;
+  }
+  EXPECT_EQ(created, run.range_features.size());
+  EXPECT_GE(created, 1u);
+  EXPECT_LT(created, triggered);
+  for (const auto& f : run.frames)
+    EXPECT_LE(std::count_if(f.obs.begin(), f.obs.end(),
+                            [](const Observation& ob) { return ob.is_range_feature; }),
+              1);
 }
 
 TEST(FeatureTracker, NoLrfReadingNoRangeFeature) {

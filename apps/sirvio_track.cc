@@ -1,0 +1,208 @@
+// Runs the front-end alone on a dataset (EuRoC layout, with or without lrf0/) and writes
+//   OUT/tracks.csv    FrameTracks (core/tracks_io.h), every observation of every image
+//   OUT/scores.csv    the range-feature score per image (paper Fig. 7)
+//   OUT/frontend.yaml the frontend options used
+//   OUT/images/       every K-th image with its tracks (--draw_every K): ordinary green,
+//                     range features red (paper Fig. 6), the LRF pixel as a yellow cross
+// Progress goes to stderr. An existing OUT is refused unless --overwrite.
+#include <gflags/gflags.h>
+
+#include <cstdio>
+#include <cstring>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "core/config.h"
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/tracks_io.h"
+#include "frontend/feature_tracker.h"
+#include "frontend/frame_inputs.h"
+
+DEFINE_string(dataset, "", "dataset folder (SEQ or SEQ/mav0)");
+DEFINE_string(out, "", "output folder");
+DEFINE_string(config, "", "YAML config: its sensors section fills what the dataset does not "
+                          "give, its frontend section sets the tracker");
+DEFINE_bool(overwrite, false, "replace an existing output folder's files");
+DEFINE_int32(draw_every, 0, "write every K-th image with tracks drawn; 0: none");
+DEFINE_bool(use_gyro, true, "seed KLT and RANSAC with the gyro rotation between images");
+DEFINE_double(range_tolerance, 0.005, "s; an LRF reading this close to an image belongs to it");
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Trail {
+  std::deque<cv::Point2f> points;
+  bool is_range_feature = false;
+  int last_seen = 0;
+};
+
+void draw(const cv::Mat& grey, const sirvio::FrameTracks& frame,
+          const std::vector<Eigen::Vector2d>& pixels, const sirvio::ScoreSample& score,
+          const std::map<uint64_t, Trail>& trails, const std::string& path) {
+  cv::Mat img;
+  cv::cvtColor(grey, img, cv::COLOR_GRAY2BGR);
+  const cv::Scalar green(0, 220, 0), red(0, 0, 255), yellow(0, 230, 230);
+  for (size_t i = 0; i < frame.obs.size(); ++i) {
+    const auto it = trails.find(frame.obs[i].track_id);
+    if (it == trails.end()) continue;
+    const Trail& trail = it->second;
+    const cv::Scalar colour = trail.is_range_feature ? red : green;
+    for (size_t k = 1; k < trail.points.size(); ++k)
+      cv::line(img, trail.points[k - 1], trail.points[k], colour, 1, cv::LINE_AA);
+    cv::circle(img, cv::Point2f(pixels[i].x(), pixels[i].y()), trail.is_range_feature ? 5 : 3,
+               colour, trail.is_range_feature ? 2 : 1, cv::LINE_AA);
+  }
+  if (score.lrf_px.allFinite()) {
+    const cv::Point2f c(score.lrf_px.x(), score.lrf_px.y());
+    cv::drawMarker(img, c, yellow, cv::MARKER_CROSS, 12, 1, cv::LINE_AA);
+  }
+  char text[160];
+  std::snprintf(text, sizeof text, "t %.2f s  tracks %zu  score %.0f%s", frame.t, frame.obs.size(),
+                score.score, frame.range ? "" : "  no LRF");
+  cv::putText(img, text, cv::Point(8, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, yellow, 1, cv::LINE_AA);
+  if (!cv::imwrite(path, img)) throw sirvio::Error(path, 0, "cannot write image");
+}
+
+int run() {
+  if (FLAGS_dataset.empty() || FLAGS_out.empty())
+    throw sirvio::Error("--dataset and --out are required");
+  if (FLAGS_draw_every < 0) throw sirvio::Error("--draw_every must be >= 0");
+
+  sirvio::SensorOptions sensor_defaults;
+  sirvio::FrontendOptions options;
+  if (!FLAGS_config.empty()) {
+    const auto config = sirvio::ConfigFile::load(FLAGS_config);
+    config.read("sensors", sensor_defaults);
+    config.read("frontend", options);
+  }
+  options.validate(FLAGS_config.empty() ? "defaults" : FLAGS_config);
+  sirvio::DatasetReader reader(FLAGS_dataset, sensor_defaults);
+  const sirvio::SensorOptions& sensors = reader.sensors();
+
+  const fs::path out(FLAGS_out);
+  if (fs::exists(out) && !FLAGS_overwrite)
+    throw sirvio::Error(out.string(), 0, "exists; pass --overwrite to replace its files");
+  fs::create_directories(out);
+  if (FLAGS_draw_every > 0) fs::create_directories(out / "images");
+  {
+    std::ofstream yaml(out / "frontend.yaml");
+    yaml << sirvio::printConfig("frontend", options);
+    if (!yaml) throw sirvio::Error((out / "frontend.yaml").string(), 0, "cannot write");
+  }
+
+  sirvio::FeatureTracker tracker(options, sensors);
+  sirvio::FrameInputs inputs(sensors, FLAGS_range_tolerance);
+  sirvio::FrameTracksWriter writer((out / "tracks.csv").string(), FLAGS_overwrite);
+  std::map<uint64_t, Trail> trails;
+  const size_t total = reader.imageCount();
+  size_t frames = 0, observations = 0, frames_with_range = 0;
+
+  auto process = [&](const sirvio::ImageFrame& image) {
+    const auto range = inputs.rangeAt(image.t);
+    auto rotation = inputs.rotationSincePrevious(image.t);
+    if (!FLAGS_use_gyro) rotation.reset();
+    const sirvio::FrameTracks tracks = tracker.track(image, range, rotation);
+    writer.write(tracks);
+    observations += tracks.obs.size();
+    frames_with_range += range.has_value();
+
+    const auto& pixels = tracker.lastPixels();
+    for (size_t i = 0; i < tracks.obs.size(); ++i) {
+      Trail& trail = trails[tracks.obs[i].track_id];
+      trail.is_range_feature = tracks.obs[i].is_range_feature;
+      trail.last_seen = static_cast<int>(frames);
+      trail.points.emplace_back(pixels[i].x(), pixels[i].y());
+      if (trail.points.size() > 12) trail.points.pop_front();
+    }
+    for (auto it = trails.begin(); it != trails.end();)
+      it = it->second.last_seen < static_cast<int>(frames) ? trails.erase(it) : std::next(it);
+    if (FLAGS_draw_every > 0 && frames % FLAGS_draw_every == 0) {
+      const std::string name = std::to_string(sirvio::toNanoseconds(image.t)) + ".png";
+      draw(image.image, tracks, pixels, tracker.scores().back(), trails,
+           (out / "images" / name).string());
+    }
+    ++frames;
+    if (frames % 50 == 0 || frames == total)
+      std::fprintf(stderr, "\rframe %zu/%zu  t %.2f s  tracks %zu  range features %zu   ",
+                   frames, total, image.t, tracks.obs.size(), tracker.rangeFeatures().size());
+  };
+
+  // An image waits until every stream has passed its time plus the tolerance, so that its
+  // LRF reading (which may come just after it) and the gyro up to it are in.
+  std::optional<sirvio::ImageFrame> pending;
+  sirvio::DatasetEvent e;
+  while (reader.next(&e)) {
+    double t = 0.0;
+    switch (e.kind) {
+      case sirvio::DatasetEvent::Kind::kImu: t = e.imu.t; break;
+      case sirvio::DatasetEvent::Kind::kRange: t = e.range.t; break;
+      case sirvio::DatasetEvent::Kind::kImage: t = e.image.t; break;
+    }
+    if (pending && t > pending->t + FLAGS_range_tolerance) {
+      process(*pending);
+      pending.reset();
+    }
+    switch (e.kind) {
+      case sirvio::DatasetEvent::Kind::kImu: inputs.addImu(e.imu); break;
+      case sirvio::DatasetEvent::Kind::kRange: inputs.addRange(e.range); break;
+      case sirvio::DatasetEvent::Kind::kImage:
+        if (pending) process(*pending);
+        pending = std::move(e.image);
+        break;
+    }
+  }
+  if (pending) process(*pending);
+  writer.close();
+  std::fprintf(stderr, "\n");
+  sirvio::writeScoreSeries((out / "scores.csv").string(), tracker.scores(), FLAGS_overwrite);
+
+  std::printf("frames %zu (%zu with an LRF reading)\n", frames, frames_with_range);
+  std::printf("observations %zu, %.1f per frame\n", observations,
+              frames ? double(observations) / frames : 0.0);
+  size_t triggered = 0;
+  for (const auto& s : tracker.scores()) triggered += s.triggered;
+  std::printf("range features %zu (selector fired %zu times)\n", tracker.rangeFeatures().size(),
+              triggered);
+  std::printf("wrote %s\n", out.string().c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Accept --draw-every style spellings as well as gflags' --draw_every.
+  std::vector<std::string> args(argv, argv + argc);
+  std::vector<char*> fixed;
+  for (auto& a : args) {
+    if (a.rfind("--", 0) == 0)
+      for (size_t i = 2; i < a.size() && a[i] != '='; ++i)
+        if (a[i] == '-') a[i] = '_';
+    fixed.push_back(a.data());
+  }
+  int n = static_cast<int>(fixed.size());
+  char** v = fixed.data();
+  gflags::SetUsageMessage(
+      "sirvio_track --dataset DIR --out DIR [--config FILE] [--overwrite] [--draw_every K]");
+  gflags::ParseCommandLineFlags(&n, &v, true);
+  if (n != 1) {
+    std::fprintf(stderr, "usage: %s\n", gflags::ProgramUsage());
+    return 2;
+  }
+  try {
+    return run();
+  } catch (const sirvio::Error& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {  // filesystem or OpenCV failures
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,1 @@
+sirvio_add_benchmark(frontend_bench DEPS sirvio_frontend sirvio_core)
