@@ -283,36 +283,42 @@ MonteCarloResult monteCarlo(const std::vector<ImuPreintegration::Sample>& sample
 TEST(ImuPreintegration, CovarianceMatchesMonteCarlo) {
   std::mt19937_64 rng(16);
   const auto samples = randomSamples(rng, 100, 0.005, 1.0);  // 0.5 s at 200 Hz
-  ImuOptions imu;
-  // Ten times the MPU-9250 densities, so that the rotation noise couples visibly into Δv, Δp.
-  imu.gyro_noise_density *= 10.0;
-  imu.accel_noise_density *= 10.0;
-  const MonteCarloResult mc = monteCarlo(samples, imu, 2000, 1234);
-  const Matrix9 predicted =
-      preintegrate(samples, imu, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()).covariance();
-  const auto ok = covarianceMatches(predicted, mc.sample_cov);
-  EXPECT_TRUE(ok);
-  std::cout << "[ info     ] " << ok.message() << "\n";
+  // Two noise mixes: both densities ten times the MPU-9250's, and a gyro-dominated one
+  // (20× gyro, 1× accel) in which Δv and Δp are driven mostly through the rotation error,
+  // so that the coupling blocks of A (−ΔR [a]× δt, ...) decide the result. (At 50× gyro the
+  // rotation error, 0.05 rad, is large enough for second-order effects to shift the mean
+  // of Δv by 0.4σ: first-order propagation no longer applies there.)
+  const std::vector<std::pair<double, double>> mixes{{10.0, 10.0}, {20.0, 1.0}};
+  for (size_t mix = 0; mix < mixes.size(); ++mix) {
+    ImuOptions imu;
+    imu.gyro_noise_density *= mixes[mix].first;
+    imu.accel_noise_density *= mixes[mix].second;
+    const MonteCarloResult mc = monteCarlo(samples, imu, 2000, 1234 + 10 * mix);
+    const Matrix9 predicted = preintegrate(samples, imu, Eigen::Vector3d::Zero(),
+                                           Eigen::Vector3d::Zero()).covariance();
+    const auto ok = covarianceMatches(predicted, mc.sample_cov);
+    EXPECT_TRUE(ok) << "mix " << mix;
+    std::cout << "[ info     ] mix " << mix << ": " << ok.message() << "\n";
 
-  // The criterion rejects wrong covariances: twice the noise density (σ), twice the power
-  // spectral density (σ²), and the right variances without their correlations.
-  for (double factor : {2.0, std::sqrt(2.0)}) {
+    // The criterion rejects wrong covariances: twice the noise density (σ), twice the power
+    // spectral density (σ²), one sensor's density wrong, and the right variances without
+    // their correlations.
+    for (double factor : {2.0, std::sqrt(2.0)}) {
+      ImuOptions wrong = imu;
+      wrong.gyro_noise_density *= factor;
+      wrong.accel_noise_density *= factor;
+      const Matrix9 bad = preintegrate(samples, wrong, Eigen::Vector3d::Zero(),
+                                       Eigen::Vector3d::Zero()).covariance();
+      EXPECT_FALSE(covarianceMatches(bad, mc.sample_cov)) << "density factor " << factor;
+    }
     ImuOptions wrong = imu;
-    wrong.gyro_noise_density *= factor;
-    wrong.accel_noise_density *= factor;
+    (mix == 0 ? wrong.accel_noise_density : wrong.gyro_noise_density) *= std::sqrt(2.0);
     const Matrix9 bad = preintegrate(samples, wrong, Eigen::Vector3d::Zero(),
                                      Eigen::Vector3d::Zero()).covariance();
-    EXPECT_FALSE(covarianceMatches(bad, mc.sample_cov)) << "density factor " << factor;
+    EXPECT_FALSE(covarianceMatches(bad, mc.sample_cov)) << "one density only";
+    const Matrix9 diagonal = predicted.diagonal().asDiagonal();
+    EXPECT_FALSE(covarianceMatches(diagonal, mc.sample_cov)) << "correlations dropped";
   }
-  {
-    ImuOptions wrong = imu;
-    wrong.accel_noise_density *= std::sqrt(2.0);  // one sensor's density wrong
-    const Matrix9 bad = preintegrate(samples, wrong, Eigen::Vector3d::Zero(),
-                                     Eigen::Vector3d::Zero()).covariance();
-    EXPECT_FALSE(covarianceMatches(bad, mc.sample_cov)) << "accel density only";
-  }
-  const Matrix9 diagonal = predicted.diagonal().asDiagonal();
-  EXPECT_FALSE(covarianceMatches(diagonal, mc.sample_cov)) << "correlations dropped";
 }
 
 TEST(ImuPreintegration, ResidualCovarianceAddsBiasRandomWalk) {
