@@ -138,9 +138,10 @@ double Albedo::ripples(double x, double y, double fp) const {
   const double alpha = std::clamp((lambda / fp - 2.0) / 2.0, 0.0, 1.0);
   if (alpha <= 0.0 || options_.ripple_contrast <= 0.0) return 1.0;
   const uint32_t s = noise::octaveSeed(options_.seed, 500);
-  const double theta = 0.6 + 0.8 * noise::value(x / 500.0, y / 500.0, s).v;
+  // Crests run straight over tens of wavelengths and bend slowly.
+  const double theta = 0.6 + 0.3 * noise::value(x / 800.0, y / 800.0, s).v;
   const double phase = (x * std::cos(theta) + y * std::sin(theta)) / lambda +
-                       1.5 * noise::value(x / 40.0, y / 40.0, s + 1).v;
+                       0.4 * noise::value(x / 60.0, y / 60.0, s + 1).v;
   const double mask = noise::smoothstep(0.0, 0.4, noise::value(x / 150.0, y / 150.0, s + 2).v);
   return 1.0 + options_.ripple_contrast * alpha * mask * std::sin(2.0 * M_PI * phase);
 }

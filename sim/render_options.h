@@ -12,9 +12,9 @@ struct AlbedoOptions {
   double dust_contrast = 0.35;    // large dust / bedrock patches with sharp edges
   double rock_density = 0.35;     // probability that a cell of a rock octave holds a rock
   double rock_contrast = 0.45;
-  double crater_density = 0.3;    // probability that a cell of a craterlet octave holds one
+  double crater_density = 0.15;   // probability that a cell of a craterlet octave holds one
   double crater_contrast = 0.5;
-  double ripple_contrast = 0.15;  // aeolian ripples
+  double ripple_contrast = 0.1;   // aeolian ripples
   double ripple_wavelength_m = 3.0;
   double min_feature_m = 0.3;     // smallest rock / craterlet size
 
@@ -37,7 +37,7 @@ struct RenderOptions {
   double sun_azimuth_deg = 30.0;    // from +x towards +y
   double sun_elevation_deg = 35.0;  // above the horizon
   double ambient = 0.15;            // fraction of light that is not direct sun
-  double exposure = 1.0;            // grey level = 255 · exposure · radiance (clamped)
+  double exposure = 0.8;            // grey level = 255 · exposure · radiance (clamped)
   int threads = 1;                  // render threads
   AlbedoOptions albedo;
 
