@@ -59,12 +59,14 @@ void ImuPreintegration::integrate(const std::vector<ImuSample>& samples, double 
     s << "IMU preintegration: samples do not cover [" << t0 << ", " << t1 << "]";
     throw Error(s.str());
   }
+  // Checked before integrating anything, so a bad stream leaves the preintegration as it was.
+  for (size_t k = 1; k < samples.size(); ++k)
+    if (samples[k].t < samples[k - 1].t)
+      throw Error("IMU preintegration: samples are not time-ordered");
   for (size_t k = 0; k < samples.size(); ++k) {
     const double start = std::max(samples[k].t, t0);
     const double end = k + 1 < samples.size() ? std::min(samples[k + 1].t, t1) : t1;
     if (end > start) integrate(samples[k].gyro, samples[k].accel, end - start);
-    if (k + 1 < samples.size() && samples[k + 1].t < samples[k].t)
-      throw Error("IMU preintegration: samples are not time-ordered");
   }
 }
 

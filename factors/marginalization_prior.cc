@@ -199,8 +199,12 @@ MarginalizationPrior MarginalizationBuilder::build(const MarginalizationOptions&
 MarginalizationPriorCost::MarginalizationPriorCost(
     std::shared_ptr<const MarginalizationPrior> prior)
     : prior_(std::move(prior)) {
+  // Ceres rejects a residual block without residuals; such a prior carries no information.
+  if (prior_->numResiduals() == 0)
+    throw Error("marginalization prior has rank 0: nothing to add to the problem");
   set_num_residuals(prior_->numResiduals());
-  for (const PriorBlock& b : prior_->blocks()) mutable_parameter_block_sizes()->push_back(b.ambient_size);
+  for (const PriorBlock& b : prior_->blocks())
+    mutable_parameter_block_sizes()->push_back(b.ambient_size);
 }
 
 bool MarginalizationPriorCost::Evaluate(double const* const* parameters, double* residuals,

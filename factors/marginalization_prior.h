@@ -96,7 +96,7 @@ class MarginalizationBuilder {
 };
 
 // The Ceres cost of a prior, over its kept blocks in order (7 doubles for a pose, which must
-// use PoseManifold).
+// use PoseManifold). Throws Error for a prior of rank 0.
 class MarginalizationPriorCost final : public ceres::CostFunction {
  public:
   explicit MarginalizationPriorCost(std::shared_ptr<const MarginalizationPrior> prior);

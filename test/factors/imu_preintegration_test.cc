@@ -223,6 +223,10 @@ TEST(ImuPreintegration, RejectsBadInput) {
   ConstantRateMotion m;
   EXPECT_THROW(pre.integrate(m.samples(0.0, 0.5, 200.0), 0.1, 0.9), Error);  // not covered
   EXPECT_THROW(pre.integrate(m.samples(0.0, 0.5, 200.0), 0.3, 0.3), Error);  // empty window
+  auto shuffled = m.samples(0.0, 0.5, 200.0);
+  std::swap(shuffled[10], shuffled[11]);
+  EXPECT_THROW(pre.integrate(shuffled, 0.0, 0.5), Error);
+  EXPECT_TRUE(pre.samples().empty());  // nothing was integrated by the failed calls
 }
 
 // ---- Covariance against Monte Carlo -------------------------------------------------------

@@ -361,6 +361,12 @@ TEST(MarginalizationPrior, RejectsMismatchedInput) {
   EXPECT_THROW(MarginalizationPrior(blocks, {false}, {Eigen::VectorXd::Zero(2)},
                                     Eigen::MatrixXd::Identity(3, 3), Eigen::VectorXd::Zero(3)),
                Error);
+  // A prior without information cannot become a Ceres residual block.
+  auto empty = std::make_shared<MarginalizationPrior>(
+      blocks, std::vector<bool>{false}, std::vector<Eigen::VectorXd>{Eigen::VectorXd::Zero(2)},
+      Eigen::MatrixXd::Zero(2, 2), Eigen::VectorXd::Zero(2));
+  EXPECT_EQ(empty->numResiduals(), 0);
+  EXPECT_THROW(MarginalizationPriorCost{empty}, Error);
 }
 
 }  // namespace
