@@ -3,6 +3,7 @@
 #include <cassert>
 
 #include "core/so3.h"
+#include "factors/pose_manifold.h"
 
 namespace sirvio {
 
@@ -52,6 +53,13 @@ InverseDepthFeature featureFromWorldPoint(const Eigen::Vector3d& p_W,
                                           const Eigen::Isometry3d& T_WIa,
                                           const Eigen::Isometry3d& T_IC) {
   return InverseDepthFeature::fromPointInAnchor(cameraPose(T_WIa, T_IC).inverse() * p_W);
+}
+
+Eigen::Isometry3d isometryFromPoseBlock(const double* x) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = poseQuaternion(x).toRotationMatrix();
+  T.translation() = posePosition(x);
+  return T;
 }
 
 LrfBeam LrfBeam::fromTransform(const Eigen::Isometry3d& T_CL) {

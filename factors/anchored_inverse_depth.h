@@ -41,6 +41,10 @@ struct InverseDepthFeature {
 // T_WC = T_WI · T_IC.
 Eigen::Isometry3d cameraPose(const Eigen::Isometry3d& T_WI, const Eigen::Isometry3d& T_IC);
 
+// The transform held in a 7-double pose block [p, q_x q_y q_z q_w] (factors/pose_manifold.h),
+// with q normalized.
+Eigen::Isometry3d isometryFromPoseBlock(const double* x);
+
 // The feature's world point p_W. Requires ρ ≠ 0. Optional Jacobians (right perturbations):
 //   J_anchor    ∂p_W/∂[δp_WIa δθ_WIa]   = [I, −R_WIa [p_Ia]×]
 //   J_feature   ∂p_W/∂[α β ρ]           = [R_WCa e_x/ρ, R_WCa e_y/ρ, −R_WCa b/ρ²]

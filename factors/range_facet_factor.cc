@@ -122,15 +122,6 @@ RangeFacetBlocks rangeFacetBlocks(PoseId observer, const std::array<PoseId, 3>& 
   return blocks;
 }
 
-namespace {
-Eigen::Isometry3d poseFromBlock(const double* x) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = poseQuaternion(x).toRotationMatrix();
-  T.translation() = posePosition(x);
-  return T;
-}
-}  // namespace
-
 RangeFacetCostFunction::RangeFacetCostFunction(double range_meas, double sigma,
                                                const Eigen::Isometry3d& T_IC,
                                                const LrfBeam& beam,
@@ -155,7 +146,7 @@ RangeFacetCostFunction::RangeFacetCostFunction(double range_meas, double sigma,
 bool RangeFacetCostFunction::Evaluate(double const* const* parameters, double* residuals,
                                       double** jacobians) const {
   std::array<Eigen::Isometry3d, 4> T_WI;
-  for (int b = 0; b < num_poses_; ++b) T_WI[b] = poseFromBlock(parameters[b]);
+  for (int b = 0; b < num_poses_; ++b) T_WI[b] = isometryFromPoseBlock(parameters[b]);
   std::array<FacetVertex, 3> vertices;
   for (int i = 0; i < 3; ++i) {
     vertices[i].T_WIa = T_WI[anchor_block_[i]];

@@ -9,13 +9,6 @@ namespace sirvio {
 
 namespace {
 
-Eigen::Isometry3d poseFromBlock(const double* x) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = poseQuaternion(x).toRotationMatrix();
-  T.translation() = posePosition(x);
-  return T;
-}
-
 // Writes the whitened tangent Jacobian of a pose block as Ceres' row-major ambient one.
 void writePoseJacobian(const Matrix26& J_tangent, double inv_sigma, const double* x,
                        double* out) {
@@ -27,8 +20,8 @@ bool evaluateReprojection(const Eigen::Vector2d& z_meas, double inv_sigma,
                           const Eigen::Isometry3d& T_IC, double const* const* parameters,
                           double* residuals, double** jacobians, double* J_extrinsic_out,
                           const double* extrinsic_block) {
-  const Eigen::Isometry3d T_WIa = poseFromBlock(parameters[0]);
-  const Eigen::Isometry3d T_WIj = poseFromBlock(parameters[1]);
+  const Eigen::Isometry3d T_WIa = isometryFromPoseBlock(parameters[0]);
+  const Eigen::Isometry3d T_WIj = isometryFromPoseBlock(parameters[1]);
   const InverseDepthFeature f(parameters[2]);
   Matrix26 J_a, J_j, J_x;
   Matrix23 J_f;
@@ -145,7 +138,7 @@ ReprojectionExtrinsicsCostFunction::ReprojectionExtrinsicsCostFunction(
 
 bool ReprojectionExtrinsicsCostFunction::Evaluate(double const* const* parameters,
                                                   double* residuals, double** jacobians) const {
-  const Eigen::Isometry3d T_IC = poseFromBlock(parameters[3]);
+  const Eigen::Isometry3d T_IC = isometryFromPoseBlock(parameters[3]);
   return evaluateReprojection(z_meas_, inv_sigma_, T_IC, parameters, residuals, jacobians,
                               jacobians ? jacobians[3] : nullptr, parameters[3]);
 }

@@ -90,6 +90,19 @@ TEST(AnchoredInverseDepth, WorldPointJacobiansMatchCentralDifferences) {
   }
 }
 
+TEST(AnchoredInverseDepth, IsometryFromPoseBlockReadsPoseAndNormalizes) {
+  std::mt19937_64 rng(13);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Isometry3d T = test::randomImuPose(rng, 5000.0, 3.0);
+    std::vector<double> x = test::poseBlock(T);
+    for (int k = 3; k < 7; ++k) x[k] *= 1.001;  // Ceres may hand over a non-unit q
+    const Eigen::Isometry3d back = isometryFromPoseBlock(x.data());
+    EXPECT_LT((back.linear() - T.linear()).norm(), 1e-14);
+    EXPECT_EQ(back.translation(), T.translation());
+    EXPECT_EQ(back.matrix().row(3), Eigen::RowVector4d(0, 0, 0, 1));
+  }
+}
+
 TEST(AnchoredInverseDepth, BeamFromTransform) {
   const LrfBeam axis = LrfBeam::fromTransform(Eigen::Isometry3d::Identity());
   EXPECT_EQ(axis.origin_C, Eigen::Vector3d::Zero());

@@ -133,11 +133,11 @@ inline ::testing::AssertionResult passesGradientChecker(
                                          << results.error_log;
   }
   double scale = 0.0;
-  for (const Eigen::MatrixXd& numeric : results.local_numeric_jacobians) {
+  for (const auto& numeric : results.local_numeric_jacobians) {
     scale = std::max(scale, numeric.cwiseAbs().maxCoeff());
   }
   for (size_t b = 0; b < blocks.size(); ++b) {
-    const Eigen::MatrixXd& numeric = results.local_numeric_jacobians[b];
+    const auto& numeric = results.local_numeric_jacobians[b];
     const double worst = (results.local_jacobians[b] - numeric).cwiseAbs().maxCoeff();
     if (worst > relative_precision * scale) {
       return ::testing::AssertionFailure()
