@@ -26,6 +26,8 @@ DEFINE_bool(print_config, false, "print the effective sensors and sim sections a
 
 namespace {
 
+bool progress_shown = false;  // a progress line is open on stderr
+
 int run() {
   using namespace sirvio;
   if (FLAGS_out.empty() && !FLAGS_print_config) throw Error("--out is required");
@@ -66,6 +68,7 @@ int run() {
     const auto now = std::chrono::steady_clock::now();
     if (p.frames != p.total_frames && now - last < std::chrono::milliseconds(500)) return;
     last = now;
+    progress_shown = p.frames != p.total_frames;
     std::fprintf(stderr, "\r  %5.1f%%  frame %zu/%zu  %.1f frames/s", 100.0 * p.fraction,
                  p.frames, p.total_frames, p.frames_per_second);
     if (p.frames == p.total_frames) std::fprintf(stderr, "\n");
@@ -92,7 +95,7 @@ int main(int argc, char** argv) {
   try {
     return run();
   } catch (const sirvio::Error& e) {
-    std::cerr << "\nsirvio_sim: " << e.what() << "\n";
+    std::cerr << (progress_shown ? "\n" : "") << "sirvio_sim: " << e.what() << "\n";
     return 1;
   }
 }
