@@ -256,34 +256,40 @@ bool Heightfield::traverse(const Ray& ray, int level, int ci, int cj, double s_i
   if (std::min(z_a, z_b) > L.hi[k] + amp) return false;
   if (level == 0) return hitCell(ray, ci, cj, s_in, s_out, s_hit);
 
-  // Children in the order the ray meets them.
+  // Children in the order the ray meets them: it starts in the half (per axis) holding its
+  // entry point and crosses into the other half at most once per axis.
   const Level& F = levels_[level - 1];
   const int span = 1 << (level - 1);  // cells per child side
-  struct Child {
-    int i, j;
-    double a, b;
-  } kids[4];
-  int n = 0;
-  for (int dj = 0; dj < 2; ++dj)
-    for (int di = 0; di < 2; ++di) {
-      const int i = 2 * ci + di, j = 2 * cj + dj;
-      if (i >= F.w || j >= F.h) continue;
-      const double xa = x0_ + static_cast<double>(i) * span * spacing_;
-      const double xb = x0_ + static_cast<double>(std::min((i + 1) * span, nx_ - 1)) * spacing_;
-      const double ya = y0_ + static_cast<double>(j) * span * spacing_;
-      const double yb = y0_ + static_cast<double>(std::min((j + 1) * span, ny_ - 1)) * spacing_;
-      double ax, bx, ay, by;
-      slab(ray.o.x(), ray.inv_d.x(), ray.d.x(), xa, xb, &ax, &bx);
-      slab(ray.o.y(), ray.inv_d.y(), ray.d.y(), ya, yb, &ay, &by);
-      const double a = std::max(s_in, std::max(ax, ay));
-      const double b = std::min(s_out, std::min(bx, by));
-      if (a <= b) kids[n++] = {i, j, a, b};
+  const bool split_x = 2 * ci + 1 < F.w, split_y = 2 * cj + 1 < F.h;
+  int a = 0, b = 0;
+  double tx = kInf, ty = kInf;
+  if (split_x) {
+    const double xm = x0_ + static_cast<double>((2 * ci + 1) * span) * spacing_;
+    a = ray.o.x() + s_in * ray.d.x() >= xm ? 1 : 0;
+    if ((a == 0 && ray.d.x() > 0.0) || (a == 1 && ray.d.x() < 0.0))
+      tx = (xm - ray.o.x()) * ray.inv_d.x();
+  }
+  if (split_y) {
+    const double ym = y0_ + static_cast<double>((2 * cj + 1) * span) * spacing_;
+    b = ray.o.y() + s_in * ray.d.y() >= ym ? 1 : 0;
+    if ((b == 0 && ray.d.y() > 0.0) || (b == 1 && ray.d.y() < 0.0))
+      ty = (ym - ray.o.y()) * ray.inv_d.y();
+  }
+  double cur = s_in;
+  for (;;) {
+    const double next = std::min(s_out, std::min(tx, ty));
+    if (traverse(ray, level - 1, 2 * ci + a, 2 * cj + b, cur, std::max(cur, next), s_hit))
+      return true;
+    if (next >= s_out) return false;
+    if (tx <= ty) {
+      a ^= 1;
+      tx = kInf;
+    } else {
+      b ^= 1;
+      ty = kInf;
     }
-  for (int c = 1; c < n; ++c)  // insertion sort of at most four
-    for (int e = c; e > 0 && kids[e].a < kids[e - 1].a; --e) std::swap(kids[e], kids[e - 1]);
-  for (int c = 0; c < n; ++c)
-    if (traverse(ray, level - 1, kids[c].i, kids[c].j, kids[c].a, kids[c].b, s_hit)) return true;
-  return false;
+    cur = std::max(cur, next);
+  }
 }
 
 bool Heightfield::hitCell(const Ray& ray, int ci, int cj, double s0, double s1,
