@@ -141,6 +141,18 @@ Eigen::Vector3d ImuPreintegration::correctedDeltaP(const Eigen::Vector3d& b_g,
   return dp_ + dp_dbg_ * (b_g - b_g_lin_) + dp_dba_ * (b_a - b_a_lin_);
 }
 
+NavState ImuPreintegration::predict(const NavState& si) const {
+  const double dt = dt_sum_;
+  const Eigen::Matrix3d Ri = si.q_WI.normalized().toRotationMatrix();
+  NavState sj = si;
+  sj.t = si.t + dt;
+  sj.q_WI = so3::toQuaternion(Ri * correctedDeltaR(si.b_g));
+  sj.v_WI = si.v_WI + gravity_W_ * dt + Ri * correctedDeltaV(si.b_g, si.b_a);
+  sj.p_WI = si.p_WI + si.v_WI * dt + 0.5 * gravity_W_ * dt * dt +
+            Ri * correctedDeltaP(si.b_g, si.b_a);
+  return sj;
+}
+
 Matrix15 ImuPreintegration::residualCovariance() const {
   Matrix15 S = Matrix15::Zero();
   S.topLeftCorner<9, 9>() = cov_;

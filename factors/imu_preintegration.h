@@ -99,6 +99,11 @@ class ImuPreintegration {
   Eigen::Vector3d correctedDeltaV(const Eigen::Vector3d& b_g, const Eigen::Vector3d& b_a) const;
   Eigen::Vector3d correctedDeltaP(const Eigen::Vector3d& b_g, const Eigen::Vector3d& b_a) const;
 
+  // The state at j predicted from the state at i, with the deltas corrected to the biases of
+  // state_i (which are carried over): R_j = R_i ΔR, v_j = v_i + gΔt + R_i Δv,
+  // p_j = p_i + v_i Δt + ½ g Δt² + R_i Δp. The smoother's initial guess for a new keyframe.
+  NavState predict(const NavState& state_i) const;
+
   // Bias Jacobians [F Appendix B].
   const Eigen::Matrix3d& dR_dbg() const { return dR_dbg_; }
   const Eigen::Matrix3d& dv_dbg() const { return dv_dbg_; }

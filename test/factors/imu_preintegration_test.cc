@@ -15,17 +15,7 @@ namespace {
 
 using test::ConstantRateMotion;
 
-// The state at j that the preintegration predicts from the state at i.
-NavState predict(const ImuPreintegration& pre, const NavState& si) {
-  const double dt = pre.deltaTime();
-  const Eigen::Vector3d& g = pre.gravity();
-  const Eigen::Matrix3d Ri = si.q_WI.toRotationMatrix();
-  NavState sj = si;
-  sj.q_WI = so3::toQuaternion(Ri * pre.deltaR());
-  sj.v_WI = si.v_WI + g * dt + Ri * pre.deltaV();
-  sj.p_WI = si.p_WI + si.v_WI * dt + 0.5 * g * dt * dt + Ri * pre.deltaP();
-  return sj;
-}
+NavState predict(const ImuPreintegration& pre, const NavState& si) { return pre.predict(si); }
 
 double rotationError(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   return so3::Log(a.conjugate() * b).norm();
@@ -89,6 +79,8 @@ TEST(ImuPreintegration, MatchesDirectWorldFrameIntegration) {
     s.q_WI = so3::ExpQuaternion(Eigen::Vector3d(0.3, -1.0, 2.0));
     s.v_WI = Eigen::Vector3d(40.0, -3.0, -56.0);
     s.p_WI = Eigen::Vector3d(10.0, 20.0, 12000.0);
+    s.b_g = bg;  // at the linearization biases: no correction
+    s.b_a = ba;
     const NavState pred = predict(pre, s);
     for (const auto& k : samples) {
       const Eigen::Matrix3d R = s.q_WI.toRotationMatrix();
@@ -163,6 +155,22 @@ TEST(ImuPreintegration, FirstOrderBiasCorrectionIsSecondOrderAccurate) {
     EXPECT_GT(ratio, 3.6) << "halving " << k;
     EXPECT_LT(ratio, 4.4) << "halving " << k;
   }
+}
+
+// predict() applies the first-order correction to the biases of the state at i, and the
+// IMU residual of the predicted state is zero.
+TEST(ImuPreintegration, PredictUsesTheBiasesOfStateI) {
+  std::mt19937_64 rng(18);
+  const ConstantRateMotion m = ConstantRateMotion::random(rng, 0.8);
+  ImuPreintegration pre(ImuOptions(), m.g_W, m.b_g + Eigen::Vector3d(1e-3, 0, 0), m.b_a);
+  pre.integrate(m.samples(0.0, 0.1, 200.0), 0.0, 0.1);
+  const NavState pred = pre.predict(m.at(0.0));
+  const NavState truth = m.at(0.1);
+  EXPECT_NEAR(pred.t, 0.1, 1e-12);
+  // Second order in a 1e-3 rad/s bias change over 0.1 s.
+  EXPECT_LT(rotationError(pred.q_WI, truth.q_WI), 1e-9);
+  EXPECT_LT((pred.p_WI - truth.p_WI).norm(), 1e-8);
+  EXPECT_EQ(pred.b_g, m.b_g);
 }
 
 TEST(ImuPreintegration, RepropagatesOnlyPastTheThreshold) {
