@@ -4,6 +4,7 @@
 #include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
+#include <iostream>
 #include <random>
 
 #include "core/so3.h"
@@ -73,6 +74,35 @@ TEST(ImuFactor, ResidualIsZeroAtGroundTruth) {
     ASSERT_TRUE(cost.Evaluate(params, rw.data(), nullptr));
     EXPECT_LT(rw.norm(), 1e-3);  // 1e-9 m against σ of ~1e-5 m
   }
+}
+
+// With noisy IMU data the whitened residual at the ground truth is noise-sized: its first
+// nine rows (the biases are held constant here, so r_b = 0) have E‖W r‖² = 9.
+TEST(ImuFactor, WhitenedResidualAtTruthIsChiSquare) {
+  std::mt19937_64 rng(28);
+  const ConstantRateMotion m = ConstantRateMotion::random(rng, 0.8);
+  const ImuOptions imu;
+  std::mt19937_64 gyro_rng(501), accel_rng(502);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const int runs = 1000;
+  double sum = 0.0;
+  for (int run = 0; run < runs; ++run) {
+    auto pre = std::make_shared<ImuPreintegration>(imu, m.g_W, m.b_g, m.b_a);
+    for (const auto& s : m.samples(0.0, 0.095, 200.0)) {
+      const double sg = imu.gyro_noise_density / std::sqrt(0.005);
+      const double sa = imu.accel_noise_density / std::sqrt(0.005);
+      pre->integrate(s.gyro + sg * Eigen::Vector3d(n(gyro_rng), n(gyro_rng), n(gyro_rng)),
+                     s.accel + sa * Eigen::Vector3d(n(accel_rng), n(accel_rng), n(accel_rng)),
+                     0.005);
+    }
+    const Vector15 r = imuResidual(*pre, m.at(0.0), m.at(0.1));
+    const Vector15 w = pre->residualSqrtInformation() * r;
+    sum += w.head<9>().squaredNorm();
+    EXPECT_LT(w.tail<6>().norm(), 1e-12);
+  }
+  // The mean of 1000 χ²(9) draws has σ = √(18/1000) ≈ 0.13.
+  EXPECT_NEAR(sum / runs, 9.0, 0.5);
+  std::cout << "[ info     ] mean whitened squared residual " << sum / runs << " (expect 9)\n";
 }
 
 // A small bias offset from the linearization point: the first-order correction keeps the
