@@ -111,6 +111,21 @@ TEST_F(DatasetGeneratorTest, SameSeedSameBytesOtherSeedDiffers) {
   }
 }
 
+TEST_F(DatasetGeneratorTest, SimYamlReproducesTheRun) {
+  SimOptions o = options("features", 1.0);
+  o.trajectory.yaw_deg = 33.0;
+  o.noise.initial_accel_bias = Eigen::Vector3d(0.01, -0.02, 0.005);
+  generate(o, 11, root_ / "a");
+  const ConfigFile config = ConfigFile::load((root_ / "a" / "sim.yaml").string());
+  SensorOptions sensors;
+  config.read("sensors", sensors);
+  SimOptions back;
+  config.read("sim", back);
+  SimulationStream stream(back, sensors, 11, std::make_shared<PlaneTerrain>(50.0));
+  generateDataset(stream, 11, (root_ / "b").string(), false);
+  EXPECT_EQ(files(root_ / "a"), files(root_ / "b"));
+}
+
 TEST_F(DatasetGeneratorTest, ImagesModeIsByteIdenticalForOneSeed) {
   SimOptions o = options("images", 0.2);
   generate(o, 3, root_ / "a");

@@ -87,6 +87,36 @@ TEST(SimulationStream, EventsComeInTimeOrderAtTheConfiguredRates) {
   EXPECT_DOUBLE_EQ(stream.progress(), 1.0);
 }
 
+TEST(SimulationStream, RangeFeaturesSitWhereTheBeamMeetsTheTerrain) {
+  SensorOptions sensors;
+  SimulationStream stream(shortDescent(3.0), sensors, 9, flat());
+  const auto* features = stream.featureSimulator();
+  ASSERT_NE(features, nullptr);
+  int checked = 0;
+  SimEvent e;
+  while (stream.next(&e)) {
+    if (e.kind != SimEvent::Kind::kTracks) continue;
+    for (const Observation& obs : e.tracks.obs) {
+      if (!obs.is_range_feature || obs.track_length != 1) continue;
+      const Eigen::Isometry3d T_WC = stream.T_WC(e.tracks.t);
+      const Eigen::Vector3d p_W = [&] {
+        for (const auto& t : features->tracks())
+          if (t.id == obs.track_id) return t.p_W;
+        return Eigen::Vector3d(Eigen::Vector3d::Constant(NAN));
+      }();
+      // On the ground, on the optical axis (the aligned beam), at the LRF range within 5σ.
+      EXPECT_NEAR(p_W.z(), -200.0, 1e-6);
+      const Eigen::Vector3d p_C = T_WC.inverse() * p_W;
+      EXPECT_NEAR(p_C.x(), 0.0, 1e-6);
+      EXPECT_NEAR(p_C.y(), 0.0, 1e-6);
+      EXPECT_NEAR(p_C.z(), obs.range, 5.0 * sensors.lrf.sigma);
+      EXPECT_EQ(obs.range, e.tracks.range->range);
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 3);  // t = 0, 1, 2 s; at 3 s three are still alive
+}
+
 TEST(SimulationStream, LrfRateIsIndependentOfTheCameraRate) {
   SensorOptions sensors;
   sensors.lrf.rate_hz = 4.0;
