@@ -276,6 +276,32 @@ TEST(SimOptions, ConfigFilesParseAndUnknownKeysAreRejected) {
   EXPECT_EQ(q.noise.image_sigma, 2.0);
 }
 
+TEST(SimulationStream, NoRangeEventsWhileTheGroundIsBeyondTheLrf) {
+  // Descending at 56 m/s from 14100 m, the ground comes within the LRF's 14000 m after
+  // about 1.8 s; until then there is no reading at all, and no range feature.
+  SensorOptions sensors;
+  SimOptions o = shortDescent(4.0);
+  o.trajectory.start_altitude = 14100.0;
+  o.trajectory.require_lrf = false;
+  SimulationStream stream(o, sensors, 4, flat());
+  SimEvent e;
+  double first_range_t = -1.0;
+  int frames_without = 0;
+  while (stream.next(&e)) {
+    if (e.kind == SimEvent::Kind::kRange) {
+      if (first_range_t < 0.0) first_range_t = e.range.t;
+      EXPECT_LE(e.range.range, 14000.0 + 5.0);
+    }
+    if (e.kind == SimEvent::Kind::kTracks && !e.tracks.range) {
+      ++frames_without;
+      for (const Observation& obs : e.tracks.obs) EXPECT_FALSE(obs.is_range_feature);
+    }
+  }
+  // In range from t = 100/56 s ≈ 1.79 s: the first reading is at 1.8 s.
+  EXPECT_DOUBLE_EQ(first_range_t, 1.8);
+  EXPECT_EQ(frames_without, 18);
+}
+
 TEST(SimulationStream, ImpossibleTrajectoryIsAnError) {
   SensorOptions sensors;
   SimOptions o = shortDescent(1.0);
