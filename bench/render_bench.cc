@@ -32,8 +32,8 @@ void BM_Render(benchmark::State& state) {
   const auto terrain = canyon();
   const sirvio::sim::TerrainRenderer renderer(terrain, options);
   const sirvio::PinholeCamera camera = sirvio::CameraOptions{}.camera();
-  // A spot on the canyon floor's edge, so that walls are in view from 12 km.
-  const double x = 1500.0, y = 2500.0;
+  // A spot on the canyon floor, walls in view from 12 km (the descent of docs/sim.md).
+  const double x = 15000.0, y = -3000.0;
   double step = 0.0;
   for (auto _ : state) {
     // Move a little each frame, as in a descent, so nothing is cached between frames.

@@ -23,7 +23,9 @@ Albedo::Albedo(const AlbedoOptions& options, const Eigen::Vector3d& sun_W) : opt
   shadow_offset_ = std::min(0.7, 0.2 + 0.4 * cot_elevation);
   const uint64_t seed = options.seed;
   int k = 0;
-  for (double size = 4096.0; size >= 0.5; size *= 0.5, ++k)
+  // Octaves below 8 m would add less than 1% (0.6^9) to the field; its edges stay one
+  // footprint sharp at any scale through the threshold below.
+  for (double size = 4096.0; size >= 8.0; size *= 0.5, ++k)
     patch_octaves_.push_back({size, noise::octaveSeed(seed, 200 + k),
                               Eigen::Rotation2Dd(0.7 * k + 0.3).toRotationMatrix()});
   k = 0;
@@ -44,7 +46,7 @@ double Albedo::value(double x, double y, double footprint) const {
 
 double Albedo::patches(double x, double y, double fp) const {
   // fBm (H ≈ 0.75) without the octaves finer than two footprints, thresholded with an edge
-  // one footprint wide (the footprint times the field's gradient).
+  // one footprint wide (the footprint times the field's gradient); a smooth large-scale tone.
   double n = 0.0, tone = 0.0;
   Eigen::Vector2d g = Eigen::Vector2d::Zero();
   double amp = 1.0;
@@ -56,7 +58,8 @@ double Albedo::patches(double x, double y, double fp) const {
     const noise::Sample s = noise::value(q.x(), q.y(), o.seed);
     n += w * amp * s.v;
     g += (w * amp / o.size) * (o.R.transpose() * Eigen::Vector2d(s.dx, s.dy));
-    tone += w * amp * noise::value(q.y() + 17.1, q.x() - 3.3, o.seed ^ 0xa5a5a5a5u).v;
+    if (o.size >= 256.0)
+      tone += w * amp * noise::value(q.y() + 17.1, q.x() - 3.3, o.seed ^ 0xa5a5a5a5u).v;
     amp *= 0.6;
   }
   const double edge = std::max(fp * g.norm(), 1e-3);

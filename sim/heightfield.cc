@@ -55,7 +55,7 @@ inline void slab(double o, double inv_d, double d, double lo, double hi, double*
 struct Heightfield::Ray {
   Eigen::Vector3d o, d, inv_d;
   double footprint_per_metre;  // 0: full detail
-  double tolerance;
+  double tolerance;   // convergence per metre of distance (0: 1e-6 m)
   double horizontal;  // |d_xy|
   double amplitude;   // bound of the detail any part of the ray sees
 };
@@ -188,15 +188,15 @@ double Heightfield::minWavelengthAt(const Ray& ray, double s) const {
 std::optional<TerrainHit> Heightfield::intersect(const Eigen::Vector3d& origin,
                                                  const Eigen::Vector3d& direction,
                                                  double max_distance) const {
-  return cast(origin, direction, max_distance, 0.0, 1e-6);
+  return cast(origin, direction, max_distance, 0.0, 0.0);
 }
 
 std::optional<TerrainHit> Heightfield::intersectAtScale(const Eigen::Vector3d& origin,
                                                         const Eigen::Vector3d& direction,
                                                         double max_distance,
                                                         double footprint_per_metre) const {
-  return cast(origin, direction, max_distance, footprint_per_metre,
-              std::max(1e-6, 0.02 * footprint_per_metre));
+  // Converged within a twentieth of the footprint at the hit's distance (see hitCell).
+  return cast(origin, direction, max_distance, footprint_per_metre, 0.05 * footprint_per_metre);
 }
 
 std::optional<TerrainHit> Heightfield::cast(const Eigen::Vector3d& origin,
@@ -316,6 +316,7 @@ bool Heightfield::hitCell(const Ray& ray, int ci, int cj, double s0, double s1,
   }
 
   const double lambda = minWavelengthAt(ray, s0);
+  const double tolerance = std::max(1e-6, ray.tolerance * s0);
   const double amp = detail_->amplitudeBound(lambda);
   double t = 0.0;
   // Enter the envelope bilinear + amp: no root lies before it.
@@ -328,7 +329,7 @@ bool Heightfield::hitCell(const Ray& ray, int ci, int cj, double s0, double s1,
   const bool exact = ray.footprint_per_metre <= 0.0;
   const double K = std::fabs(ray.d.z()) +
                    ray.horizontal * (std::sqrt(gx * gx + gy * gy) +
-                                     (exact ? 1.0 : 0.25) * detail_->gradientBound(lambda));
+                                     (exact ? 1.0 : 0.1) * detail_->gradientBound(lambda));
   auto heightAbove = [&](double tt) {
     const double s = s0 + tt;
     return C + tt * (B + tt * A) -
@@ -338,13 +339,13 @@ bool Heightfield::hitCell(const Ray& ray, int ci, int cj, double s0, double s1,
   for (int iter = 0; iter < 4000; ++iter) {
     const double q = C + t * (B + t * A);  // height above the bilinear patch
     const double F = heightAbove(t);
-    if (F < -ray.tolerance) {
+    if (F < -tolerance) {
       // Stepped below the surface (relaxed steps only): bisect back to it.
       double lo = t_prev, hi = t;
       for (int b = 0; b < 40 && hi - lo > 1e-9 * (1.0 + hi); ++b) {
         const double mid = 0.5 * (lo + hi);
         const double Fm = heightAbove(mid);
-        if (std::fabs(Fm) <= ray.tolerance) {
+        if (std::fabs(Fm) <= tolerance) {
           lo = hi = mid;
           break;
         }
@@ -353,7 +354,7 @@ bool Heightfield::hitCell(const Ray& ray, int ci, int cj, double s0, double s1,
       *s_hit = s0 + 0.5 * (lo + hi);
       return true;
     }
-    if (F <= ray.tolerance) {
+    if (F <= tolerance) {
       *s_hit = s0 + t;
       return true;
     }
@@ -371,7 +372,7 @@ bool Heightfield::hitCell(const Ray& ray, int ci, int cj, double s0, double s1,
     }
     if (t > T) {
       // A relaxed step may leave the cell past a crossing inside it: look at the exit.
-      if (exact || heightAbove(T) >= -ray.tolerance) return false;
+      if (exact || heightAbove(T) >= -tolerance) return false;
       t = T;
     }
   }
