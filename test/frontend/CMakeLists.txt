@@ -1,1 +1,1 @@
-sirvio_add_module_tests(frontend DEPS sirvio_frontend)
+sirvio_add_module_tests(frontend DEPS sirvio_frontend sirvio_sim)
