@@ -3,6 +3,7 @@
 #include <cmath>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 
 #include "core/error.h"
 #include "core/sensor_options.h"
@@ -87,6 +88,47 @@ TEST(TerrainRenderer, CanyonImagesHaveContrastAndCornersAtBothEndsOfTheDescent) 
     EXPECT_LT(s.dark, 0.01);
     EXPECT_LT(s.saturated, 0.01);
     EXPECT_GE(s.fast, 150u);
+  }
+}
+
+// KLT follows the texture between consecutive 10 Hz frames of a descent (v = [12, -9, -56]
+// m/s) at both ends, and goes where the geometry says: the tracked position matches the
+// projection of the first frame's terrain point into the second frame.
+TEST(TerrainRenderer, KltTracksMatchTheGeometryAtBothEndsOfTheDescent) {
+  const auto terrain = defaultCanyon();
+  const TerrainRenderer renderer(terrain, RenderOptions{});
+  const PinholeCamera& camera = defaultCamera();
+  const Eigen::Vector3d step(1.2, -0.9, -5.6);  // one frame at 10 Hz
+  const double x = 15000.0, y = -3000.0;
+  for (const double altitude : {12000.0, 200.0}) {
+    SCOPED_TRACE("altitude " + std::to_string(altitude));
+    const Eigen::Isometry3d Ta = nadir(Eigen::Vector3d(x, y, terrain->height(x, y) + altitude));
+    Eigen::Isometry3d Tb = Ta;
+    Tb.translation() += step;
+    const cv::Mat a = renderer.render(camera, Ta), b = renderer.render(camera, Tb);
+    std::vector<cv::Point2f> pa, pb;
+    cv::goodFeaturesToTrack(a, pa, 300, 0.01, 10.0);
+    ASSERT_GT(pa.size(), 150u);
+    std::vector<unsigned char> ok;
+    std::vector<float> err;
+    cv::calcOpticalFlowPyrLK(a, b, pa, pb, ok, err, cv::Size(21, 21), 3);
+    int tracked = 0, agree = 0;
+    std::vector<double> errors;
+    for (size_t i = 0; i < pa.size(); ++i) {
+      if (!ok[i]) continue;
+      ++tracked;
+      const auto hit = renderer.pixelHit(camera, Ta, Eigen::Vector2d(pa[i].x, pa[i].y));
+      ASSERT_TRUE(hit);
+      Eigen::Vector2d uv;
+      ASSERT_TRUE(camera.project(Tb.inverse() * hit->point, &uv));
+      const double e = (uv - Eigen::Vector2d(pb[i].x, pb[i].y)).norm();
+      errors.push_back(e);
+      agree += e < 1.0;
+    }
+    EXPECT_GT(tracked, 0.9 * pa.size());
+    EXPECT_GT(agree, 0.9 * tracked);
+    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+    EXPECT_LT(errors[errors.size() / 2], 0.2);
   }
 }
 
