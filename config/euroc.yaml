@@ -30,3 +30,21 @@ sensors:
     accel_random_walk: 3.0000e-3       # m/s^3/sqrt(Hz)
 
   gravity_W: [0, 0, -9.81]   # Earth, m/s^2
+
+# Front-end (frontend/, docs/frontend.md) on EuRoC's 752x480 images at 20 Hz. No LRF, so no
+# range features; the gyro rotation between images seeds KLT and RANSAC (sirvio_track).
+frontend:
+  fast_threshold: 20
+  grid_rows: 4
+  grid_cols: 5
+  max_features: 150
+  min_distance_px: 10
+  border_px: 12
+  pyramid_levels: 3
+  window_size: 21
+  forward_backward_threshold_px: 0.5
+  ransac_threshold_px: 0.3
+  ransac_confidence: 0.99
+  min_track_length: 10
+  selector:
+    enabled: false

@@ -84,3 +84,28 @@ sim:
     range_feature_rate_hz: 1
     max_range_features: 3
     occlusion_tolerance: 0.5
+
+# Front-end (frontend/, docs/frontend.md): FAST + pyramidal KLT as in xVIO, and the paper's
+# online range-feature selection. sirvio_track --dataset DIR --out DIR --config config/mahd.yaml
+frontend:
+  fast_threshold: 20            # xVIO default
+  grid_rows: 4                  # detection tiles, so that features spread over the image
+  grid_cols: 5
+  max_features: 150             # ordinary tracks; range features come on top
+  min_distance_px: 10
+  border_px: 12
+  pyramid_levels: 3
+  window_size: 21
+  max_iterations: 30
+  epsilon: 0.01
+  forward_backward_threshold_px: 0.5
+  ransac_threshold_px: 0.3      # epipolar distance, px
+  ransac_confidence: 0.99
+  ransac_seed: 1
+  min_track_length: 10          # frames before a track is offered to a back-end
+  selector:
+    window: 9                   # 9x9 window of G around the LRF pixel (paper, Fig. 7)
+    threshold: 400              # condition (1): min eigenvalue of G, (grey levels/px)^2
+    lookahead: 5                # condition (2): N, the score beats each of the next N
+    min_separation_px: 20       # no new range feature this close to a live one
+    enabled: true

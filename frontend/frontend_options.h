@@ -11,7 +11,7 @@ namespace sirvio {
 // Online range-feature selection (paper, "Online range-features initialization").
 struct SelectorOptions {
   int window = 9;            // w×w window of the spatial gradient matrix G
-  double threshold = 1500.0; // condition (1): λ_min(G) must exceed this, (grey level/px)²
+  double threshold = 400.0;  // condition (1): λ_min(G) must exceed this, (grey level/px)²
   int lookahead = 5;         // condition (2): N, the score must beat each of the next N
   double min_separation_px = 20.0;  // no new range feature this close to a live one
   bool enabled = true;
