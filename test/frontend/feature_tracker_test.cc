@@ -282,6 +282,59 @@ TEST(FeatureTracker, RotationPriorTracksFastRotation) {
   EXPECT_LT(err[err.size() / 2], 0.25);
 }
 
+TEST(FeatureTracker, UndistortsEurocCamera) {
+  // EuRoC cam0 (752x480, strong radial-tangential distortion): the images are a drifting
+  // pinhole view remapped through the distortion, so in undistorted normalized coordinates
+  // the motion is the known homography.
+  SensorOptions s;
+  s.camera.width = 752;
+  s.camera.height = 480;
+  s.camera.fx = 458.654;
+  s.camera.fy = 457.296;
+  s.camera.cx = 367.215;
+  s.camera.cy = 248.375;
+  s.camera.distortion = Eigen::Vector4d(-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05);
+  const PinholeCamera cam = s.camera.camera();
+  const cv::Matx33d K(cam.fx(), 0, cam.cx(), 0, cam.fy(), cam.cy(), 0, 0, 1);
+  cv::Mat map_x(480, 752, CV_32FC1), map_y(480, 752, CV_32FC1);
+  for (int y = 0; y < 480; ++y)
+    for (int x = 0; x < 752; ++x) {
+      const Eigen::Vector2d xy = cam.pixelToNormalized(Eigen::Vector2d(x, y));
+      map_x.at<float>(y, x) = static_cast<float>(cam.fx() * xy.x() + cam.cx());
+      map_y.at<float>(y, x) = static_cast<float>(cam.fy() * xy.y() + cam.cy());
+    }
+  const test::Texture tex = test::makeTexture(752 + 200, 480 + 200, 31);
+  auto H = [](int k) { return test::translation(-100 + 1.1 * k, -100 - 0.6 * k); };
+  FrontendOptions o;
+  o.fast_threshold = 8;
+  FeatureTracker tracker(o, s);
+  std::map<uint64_t, std::pair<int, Eigen::Vector2d>> first;
+  std::vector<double> err;
+  for (int k = 0; k < 10; ++k) {
+    cv::Mat distorted;
+    cv::remap(test::view(tex, H(k), 752, 480), distorted, map_x, map_y, cv::INTER_CUBIC,
+              cv::BORDER_CONSTANT, cv::Scalar(0));
+    const FrameTracks f = tracker.track(ImageFrame{0.05 * k, distorted}, std::nullopt);
+    if (k > 0) {
+      EXPECT_GT(f.obs.size(), 100u);
+    }
+    for (const auto& ob : f.obs) {
+      if (!first.count(ob.track_id)) {
+        first[ob.track_id] = {k, ob.uv};
+        continue;
+      }
+      const auto& [k0, uv0] = first[ob.track_id];
+      const cv::Point2d p0(cam.fx() * uv0.x() + cam.cx(), cam.fy() * uv0.y() + cam.cy());
+      const cv::Point2d p = apply(H(k) * H(k0).inv(), p0);
+      const Eigen::Vector2d uv_true((p.x - cam.cx()) / cam.fx(), (p.y - cam.cy()) / cam.fy());
+      err.push_back((ob.uv - uv_true).norm() * cam.fx());
+    }
+  }
+  ASSERT_GT(err.size(), 500u);
+  std::nth_element(err.begin(), err.begin() + err.size() / 2, err.end());
+  EXPECT_LT(err[err.size() / 2], 0.2);  // in undistorted pixels
+}
+
 TEST(FeatureTracker, BadInputIsAnError) {
   FeatureTracker tracker(options(), sensors());
   EXPECT_THROW(tracker.track(ImageFrame{0.0, cv::Mat()}, std::nullopt), Error);
