@@ -26,6 +26,11 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(SIRVIO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen stops trusting malloc's 16-byte alignment under ASan and switches to its own
+  # aligned allocator, while Debian's prebuilt libceres allocates the plain way: matrices that
+  # cross the library boundary (ceres::GradientChecker's results) would then be freed with the
+  # wrong allocator. glibc's malloc is 16-byte aligned on x86-64, so keep Eigen's normal path.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
