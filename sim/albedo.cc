@@ -25,16 +25,23 @@ Albedo::Albedo(const AlbedoOptions& options, const Eigen::Vector3d& sun_W) : opt
   int k = 0;
   // Octaves below 8 m would add less than 1% (0.6^9) to the field; its edges stay one
   // footprint sharp at any scale through the threshold below.
-  for (double size = 4096.0; size >= 8.0; size *= 0.5, ++k)
-    patch_octaves_.push_back({size, noise::octaveSeed(seed, 200 + k),
-                              Eigen::Rotation2Dd(0.7 * k + 0.3).toRotationMatrix()});
+  for (double size = 4096.0; size >= 8.0; size *= 0.5, ++k) {
+    const Eigen::Matrix2d R = Eigen::Rotation2Dd(0.7 * k + 0.3).toRotationMatrix();
+    patch_octaves_.push_back({size, noise::octaveSeed(seed, 200 + k), R, R / size, 0.0});
+  }
   k = 0;
   for (double size = options.min_feature_m / 0.1; size <= 64.0; size *= 2.0, ++k)
-    rock_octaves_.push_back({size, noise::octaveSeed(seed, 300 + k), Eigen::Matrix2d::Identity()});
+    // Bigger rocks are rarer.
+    rock_octaves_.push_back({size, noise::octaveSeed(seed, 300 + k), Eigen::Matrix2d::Identity(),
+                             Eigen::Matrix2d::Identity() / size,
+                             options.rock_density * std::pow(0.8, k)});
   k = 0;
-  for (double size = 4.0; size <= 4096.0; size *= 2.0, ++k)
-    crater_octaves_.push_back({size, noise::octaveSeed(seed, 400 + k),
-                               Eigen::Rotation2Dd(1.1 * k).toRotationMatrix()});
+  for (double size = 4.0; size <= 4096.0; size *= 2.0, ++k) {
+    const Eigen::Matrix2d R = Eigen::Rotation2Dd(1.1 * k).toRotationMatrix();
+    crater_octaves_.push_back({size, noise::octaveSeed(seed, 400 + k), R, R / size, 0.0});
+  }
+  const uint32_t s = noise::octaveSeed(seed, 500);
+  ripple_seeds_ = {s, s + 1, s + 2};
 }
 
 double Albedo::value(double x, double y, double footprint) const {
@@ -52,9 +59,11 @@ double Albedo::patches(double x, double y, double fp) const {
   double amp = 1.0;
   const Eigen::Vector2d p(x, y);
   for (const Octave& o : patch_octaves_) {
-    const double w = std::clamp(std::log2(o.size / (2.0 * fp)), 0.0, 1.0);
-    if (w <= 0.0) break;
-    const Eigen::Vector2d q = o.R * p / o.size;
+    // Octaves are coarse to fine: the fade weight log2(size / 2fp) needs a logarithm only
+    // inside the one-octave fade band.
+    if (o.size <= 2.0 * fp) break;
+    const double w = o.size >= 4.0 * fp ? 1.0 : std::log2(o.size / (2.0 * fp));
+    const Eigen::Vector2d q = o.R_scaled * p;
     const noise::Sample s = noise::value(q.x(), q.y(), o.seed);
     n += w * amp * s.v;
     g += (w * amp / o.size) * (o.R.transpose() * Eigen::Vector2d(s.dx, s.dy));
@@ -76,9 +85,7 @@ double Albedo::rocks(double x, double y, double fp) const {
     if (r_max < 0.5 * fp) continue;
     const int32_t ix = static_cast<int32_t>(std::floor(x / c)), iy = static_cast<int32_t>(std::floor(y / c));
     const uint32_t h = noise::hash(ix, iy, o.seed);
-    // Bigger rocks are rarer.
-    const double p = options_.rock_density * std::pow(0.8, &o - rock_octaves_.data());
-    if (noise::unit(h) >= p) continue;
+    if (noise::unit(h) >= o.density) continue;
     const double u1 = noise::unit(noise::hash(ix, iy, o.seed + 1));
     const double u2 = noise::unit(noise::hash(ix, iy, o.seed + 2));
     const double u3 = noise::unit(noise::hash(ix, iy, o.seed + 3));
@@ -140,12 +147,14 @@ double Albedo::ripples(double x, double y, double fp) const {
   const double lambda = options_.ripple_wavelength_m;
   const double alpha = std::clamp((lambda / fp - 2.0) / 2.0, 0.0, 1.0);
   if (alpha <= 0.0 || options_.ripple_contrast <= 0.0) return 1.0;
-  const uint32_t s = noise::octaveSeed(options_.seed, 500);
+  // Outside the ripple patches (mask 0) nothing else needs evaluating.
+  const double mask =
+      noise::smoothstep(0.0, 0.4, noise::value(x / 150.0, y / 150.0, ripple_seeds_[2]).v);
+  if (mask <= 0.0) return 1.0;
   // Crests run straight over tens of wavelengths and bend slowly.
-  const double theta = 0.6 + 0.3 * noise::value(x / 800.0, y / 800.0, s).v;
+  const double theta = 0.6 + 0.3 * noise::value(x / 800.0, y / 800.0, ripple_seeds_[0]).v;
   const double phase = (x * std::cos(theta) + y * std::sin(theta)) / lambda +
-                       0.4 * noise::value(x / 60.0, y / 60.0, s + 1).v;
-  const double mask = noise::smoothstep(0.0, 0.4, noise::value(x / 150.0, y / 150.0, s + 2).v);
+                       0.4 * noise::value(x / 60.0, y / 60.0, ripple_seeds_[1]).v;
   return 1.0 + options_.ripple_contrast * alpha * mask * std::sin(2.0 * M_PI * phase);
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -39,8 +40,11 @@ class Albedo {
     double size;
     uint32_t seed;
     Eigen::Matrix2d R;
+    Eigen::Matrix2d R_scaled;  // R / size: world to lattice coordinates
+    double density;            // rocks: probability that a cell holds one
   };
   std::vector<Octave> patch_octaves_, rock_octaves_, crater_octaves_;
+  std::array<uint32_t, 3> ripple_seeds_;  // crest direction, phase wander, patch mask
 };
 
 }  // namespace sirvio::sim

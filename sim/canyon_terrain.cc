@@ -12,12 +12,6 @@
 namespace sirvio::sim {
 namespace {
 
-// Fade weight of an octave of log2-wavelength `log_lambda` under a band limit of
-// log2-wavelength `log_min`: 0 below it, 1 from twice it on, linear in log2 between.
-inline double bandWeight(double log_lambda, double log_min) {
-  return std::clamp(log_lambda - log_min, 0.0, 1.0);
-}
-
 void checkOptions(const TerrainOptions& o) {
   auto fail = [](const std::string& why) { throw Error("", 0, "sim.terrain: " + why); };
   if (!(o.floor_height_m < o.plateau_height_m))
@@ -69,6 +63,8 @@ CanyonDetail::CanyonDetail(double first_wavelength, double first_amplitude,
     o.log_wavelength = std::log2(lambda);
     o.amplitude = amp;
     o.R = Eigen::Rotation2Dd(angle(rng)).toRotationMatrix();
+    o.R_scaled = o.R / lambda;
+    o.to_gradient = (amp / lambda) * o.R.transpose();
     o.offset = Eigen::Vector2d(shift(rng), shift(rng));
     o.seed = noise::octaveSeed(seed, 100 + k);
     octaves_.push_back(o);
@@ -89,14 +85,16 @@ double CanyonDetail::evaluate(double x, double y, double min_wavelength,
   double h = 0.0;
   Eigen::Vector2d g = Eigen::Vector2d::Zero();
   const Eigen::Vector2d p(x, y);
-  const double log_min = std::log2(min_wavelength);
   for (const Octave& o : octaves_) {
-    const double w = bandWeight(o.log_wavelength, log_min);
-    if (w <= 0.0) break;
-    const Eigen::Vector2d q = o.R * p / o.wavelength + o.offset;
+    // Fade weight under the band limit: 0 below it, 1 from twice it on, linear in log2
+    // between. Octaves run coarse to fine, so only the one in the fade band takes a log.
+    if (o.wavelength <= min_wavelength) break;
+    const double w =
+        o.wavelength >= 2.0 * min_wavelength ? 1.0 : std::log2(o.wavelength / min_wavelength);
+    const Eigen::Vector2d q = o.R_scaled * p + o.offset;
     const noise::Sample s = noise::value(q.x(), q.y(), o.seed);
     h += w * o.amplitude * s.v;
-    if (gradient) g += (w * o.amplitude / o.wavelength) * (o.R.transpose() * Eigen::Vector2d(s.dx, s.dy));
+    if (gradient) g += w * (o.to_gradient * Eigen::Vector2d(s.dx, s.dy));
   }
   if (gradient) *gradient = g;
   return h;

@@ -29,6 +29,8 @@ class CanyonDetail : public HeightDetail {
   struct Octave {
     double wavelength, log_wavelength, amplitude;
     Eigen::Matrix2d R;  // rotation of the lattice against the grid
+    Eigen::Matrix2d R_scaled;     // R / wavelength: world to lattice coordinates
+    Eigen::Matrix2d to_gradient;  // amplitude / wavelength · Rᵀ: lattice to world gradient
     Eigen::Vector2d offset;
     uint32_t seed;
   };

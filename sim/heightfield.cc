@@ -227,8 +227,10 @@ std::optional<TerrainHit> Heightfield::cast(const Eigen::Vector3d& origin,
   s_in = std::max(s_in, a);
   s_out = std::min(s_out, b);
   if (!(s_in <= s_out)) return std::nullopt;
-  // An origin under the surface sees nothing (the ray starts inside the ground).
+  // An origin under the surface sees nothing (the ray starts inside the ground). The detail
+  // is needed only when the origin lies within its amplitude bound of the bilinear grid.
   if (box.contains(origin.head<2>()) &&
+      origin.z() < gridHeight(origin.x(), origin.y()) + amp &&
       origin.z() < evalHeight(origin.x(), origin.y(), minWavelengthAt(ray, 0.0), nullptr))
     return std::nullopt;
 
@@ -308,16 +310,18 @@ bool Heightfield::hitCell(const Ray& ray, int ci, int cj, double s0, double s1,
   const double A = -k3 * du * dv;
   const double T = s1 - s0;
 
-  if (!detail_) {
+  const double lambda = minWavelengthAt(ray, s0);
+  const double amp = detail_ ? detail_->amplitudeBound(lambda) : 0.0;
+  // Where the ray's band leaves out every detail octave (amplitude bound 0, e.g. from high
+  // altitude), the surface is the bare bilinear patch.
+  if (amp <= 0.0) {
     double t = 0.0;
     if (C > 0.0 && !firstNonPositive(A, B, C, T, &t)) return false;
     *s_hit = s0 + t;
     return true;
   }
 
-  const double lambda = minWavelengthAt(ray, s0);
   const double tolerance = std::max(1e-6, ray.tolerance * s0);
-  const double amp = detail_->amplitudeBound(lambda);
   double t = 0.0;
   // Enter the envelope bilinear + amp: no root lies before it.
   if (C - amp > 0.0 && !firstNonPositive(A, B, C - amp, T, &t)) return false;
