@@ -27,18 +27,20 @@ Albedo::Albedo(const AlbedoOptions& options, const Eigen::Vector3d& sun_W) : opt
   // footprint sharp at any scale through the threshold below.
   for (double size = 4096.0; size >= 8.0; size *= 0.5, ++k) {
     const Eigen::Matrix2d R = Eigen::Rotation2Dd(0.7 * k + 0.3).toRotationMatrix();
-    patch_octaves_.push_back({size, noise::octaveSeed(seed, 200 + k), R, R / size, 0.0});
+    patch_octaves_.push_back(
+        {size, noise::octaveSeed(seed, 200 + k), R, R / size, 1.0 / size, 0.0});
   }
   k = 0;
   for (double size = options.min_feature_m / 0.1; size <= 64.0; size *= 2.0, ++k)
     // Bigger rocks are rarer.
     rock_octaves_.push_back({size, noise::octaveSeed(seed, 300 + k), Eigen::Matrix2d::Identity(),
-                             Eigen::Matrix2d::Identity() / size,
+                             Eigen::Matrix2d::Identity() / size, 1.0 / size,
                              options.rock_density * std::pow(0.8, k)});
   k = 0;
   for (double size = 4.0; size <= 4096.0; size *= 2.0, ++k) {
     const Eigen::Matrix2d R = Eigen::Rotation2Dd(1.1 * k).toRotationMatrix();
-    crater_octaves_.push_back({size, noise::octaveSeed(seed, 400 + k), R, R / size, 0.0});
+    crater_octaves_.push_back(
+        {size, noise::octaveSeed(seed, 400 + k), R, R / size, 1.0 / size, 0.0});
   }
   const uint32_t s = noise::octaveSeed(seed, 500);
   ripple_seeds_ = {s, s + 1, s + 2};
@@ -83,7 +85,8 @@ double Albedo::rocks(double x, double y, double fp) const {
     const double c = o.size;
     const double r_max = 0.22 * c;
     if (r_max < 0.5 * fp) continue;
-    const int32_t ix = static_cast<int32_t>(std::floor(x / c)), iy = static_cast<int32_t>(std::floor(y / c));
+    const int32_t ix = static_cast<int32_t>(std::floor(x * o.inv_size));
+    const int32_t iy = static_cast<int32_t>(std::floor(y * o.inv_size));
     const uint32_t h = noise::hash(ix, iy, o.seed);
     if (noise::unit(h) >= o.density) continue;
     const double u1 = noise::unit(noise::hash(ix, iy, o.seed + 1));
@@ -117,7 +120,8 @@ double Albedo::craters(double x, double y, double fp) const {
     const double c = o.size;
     if (0.22 * c < 0.75 * fp) continue;
     const Eigen::Vector2d q = o.R * p;
-    const int32_t ix = static_cast<int32_t>(std::floor(q.x() / c)), iy = static_cast<int32_t>(std::floor(q.y() / c));
+    const int32_t ix = static_cast<int32_t>(std::floor(q.x() * o.inv_size));
+    const int32_t iy = static_cast<int32_t>(std::floor(q.y() * o.inv_size));
     if (noise::unit(noise::hash(ix, iy, o.seed)) >= options_.crater_density) continue;
     const double u1 = noise::unit(noise::hash(ix, iy, o.seed + 1));
     const double u2 = noise::unit(noise::hash(ix, iy, o.seed + 2));

@@ -41,6 +41,7 @@ class Albedo {
     uint32_t seed;
     Eigen::Matrix2d R;
     Eigen::Matrix2d R_scaled;  // R / size: world to lattice coordinates
+    double inv_size;           // 1 / size: cell index without a division
     double density;            // rocks: probability that a cell holds one
   };
   std::vector<Octave> patch_octaves_, rock_octaves_, crater_octaves_;
