@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "apps/app_support.h"
 #include "core/config.h"
 #include "core/dataset.h"
 #include "core/error.h"
@@ -99,13 +100,6 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s\n", gflags::ProgramUsage());
     return 2;
   }
-  try {
-    return run(argv[1]);
-  } catch (const sirvio::Error& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  } catch (const std::exception& e) {  // filesystem or OpenCV failures
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
+  const std::string dataset = argv[1];
+  return sirvio::apps::runReportingErrors("sirvio_dataset_info", [&] { return run(dataset); });
 }

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <string>
 
+#include "apps/app_support.h"
 #include "core/config.h"
 #include "core/error.h"
 #include "core/sensor_options.h"
@@ -91,11 +92,9 @@ int main(int argc, char** argv) {
   gflags::SetUsageMessage(
       "sirvio_sim --config config/mahd.yaml --seed 7 --out DIR [--mode images|features] "
       "[--overwrite] [--threads N] [--duration S]");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
-  try {
-    return run();
-  } catch (const sirvio::Error& e) {
-    std::cerr << (progress_shown ? "\n" : "") << "sirvio_sim: " << e.what() << "\n";
-    return 1;
-  }
+  sirvio::apps::FlagSpellings flags(argc, argv);
+  gflags::ParseCommandLineFlags(flags.argc(), flags.argv(), true);
+  return sirvio::apps::runReportingErrors("sirvio_sim", run, [] {
+    if (progress_shown) std::cerr << "\n";
+  });
 }

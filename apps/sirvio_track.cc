@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/app_support.h"
 #include "core/config.h"
 #include "core/dataset.h"
 #include "core/error.h"
@@ -178,31 +179,13 @@ int run() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Accept --draw-every style spellings as well as gflags' --draw_every.
-  std::vector<std::string> args(argv, argv + argc);
-  std::vector<char*> fixed;
-  for (auto& a : args) {
-    if (a.rfind("--", 0) == 0)
-      for (size_t i = 2; i < a.size() && a[i] != '='; ++i)
-        if (a[i] == '-') a[i] = '_';
-    fixed.push_back(a.data());
-  }
-  int n = static_cast<int>(fixed.size());
-  char** v = fixed.data();
+  sirvio::apps::FlagSpellings flags(argc, argv);
   gflags::SetUsageMessage(
       "sirvio_track --dataset DIR --out DIR [--config FILE] [--overwrite] [--draw_every K]");
-  gflags::ParseCommandLineFlags(&n, &v, true);
-  if (n != 1) {
+  gflags::ParseCommandLineFlags(flags.argc(), flags.argv(), true);
+  if (*flags.argc() != 1) {
     std::fprintf(stderr, "usage: %s\n", gflags::ProgramUsage());
     return 2;
   }
-  try {
-    return run();
-  } catch (const sirvio::Error& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  } catch (const std::exception& e) {  // filesystem or OpenCV failures
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
+  return sirvio::apps::runReportingErrors("sirvio_track", run);
 }
