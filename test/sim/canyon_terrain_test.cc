@@ -83,7 +83,7 @@ TEST(CanyonTerrain, SameSeedSameTerrainOtherSeedOther) {
 
 TEST(CanyonTerrain, NormalIsTheGradientOfHeight) {
   const Heightfield& t = defaultCanyon();
-  for (const Eigen::Vector2d p : {Eigen::Vector2d(1234.5, -876.25), Eigen::Vector2d(-20000.1, 15000.7),
+  for (const Eigen::Vector2d& p : {Eigen::Vector2d(1234.5, -876.25), Eigen::Vector2d(-20000.1, 15000.7),
                                   Eigen::Vector2d(5.5, 3000.25)}) {
     const double e = 1e-4;
     const double gx = (t.height(p.x() + e, p.y()) - t.height(p.x() - e, p.y())) / (2 * e);
