@@ -22,7 +22,7 @@
 // n = (P2 − P1) × (P3 − P1), n̂ = n/|n|, and the beam (o_W, d_W) of the observing camera k:
 //     t = n̂ᵀ(P1 − o_W) / n̂ᵀd_W,                residual r_meas − t.
 // Jacobians: ∂t/∂P_i = λ_i n̂ᵀ/(n̂ᵀd) with λ the barycentric coordinates of X in the triangle,
-// ∂t/∂o = −n̂ᵀ/(n̂ᵀd), ∂t/∂d = −t n̂ᵀ/(n̂ᵀd); derivation in docs/factors_visual.md.
+// ∂t/∂o = −n̂ᵀ/(n̂ᵀd), ∂t/∂d = −t n̂ᵀ/(n̂ᵀd); derivation in docs/factors.md.
 namespace sirvio {
 
 enum class FacetStatus {

@@ -16,7 +16,7 @@
 // i.e. the projection of the feature onto the beam. For identity T_CL (o = 0, d = e_z) this is
 // dᵀb/ρ = 1/ρ exactly, whatever (α, β): the paper's ρ₀ = 1/z_r. A feature slightly off the
 // beam (pixel noise) is charged nothing for its perpendicular offset, which the range does not
-// measure, whereas the Euclidean distance |b/ρ − o| would add offset²/2r. docs/factors_visual.md.
+// measure, whereas the Euclidean distance |b/ρ − o| would add offset²/2r. docs/factors.md.
 namespace sirvio {
 
 // Residual r_meas − r̂ and its 1×3 Jacobian w.r.t. (α, β, ρ):

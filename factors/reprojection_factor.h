@@ -9,7 +9,7 @@
 
 // Anchored inverse-depth reprojection (the paper's SLAM update, eqs. EKF_measurement_function
 // and EKF_SLAMupdate1; Civera et al. T-RO 2008): a feature (α, β, ρ) anchored in camera a,
-// observed at normalized coordinates z in camera j. Derivation: docs/factors_visual.md.
+// observed at normalized coordinates z in camera j. Derivation: docs/factors.md.
 //
 // The point in C_j is never formed by dividing by ρ. Its ρ-scaled version
 //     h = ρ·p_Cj = R_CjCa·[α, β, 1]ᵀ + ρ·p_CjCa
