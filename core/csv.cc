@@ -21,6 +21,21 @@ std::string quoted(std::string_view s) { return "'" + std::string(s) + "'"; }
 
 }  // namespace
 
+void openOutput(const std::string& path, bool overwrite, std::ofstream& out) {
+  if (std::filesystem::exists(path) && !overwrite)
+    throw Error(path, 0, "file exists; pass overwrite to replace it");
+  out.open(path, std::ios::trunc);
+  if (!out) throw Error(path, 0, "cannot create file");
+}
+
+void closeOutput(const std::string& path, std::ofstream& out) {
+  if (!out.is_open()) return;
+  out.flush();
+  const bool ok = static_cast<bool>(out);
+  out.close();
+  if (!ok) throw Error(path, 0, "write failed");
+}
+
 std::string formatDouble(double value) {
   char buffer[64];
   const auto result =

@@ -13,6 +13,11 @@ namespace sirvio::csv {
 // 17 significant digits: strtod/from_chars reads the printed text back to the same double.
 std::string formatDouble(double value);
 
+// Opens path for writing; refuses an existing file unless overwrite, so no result is lost.
+void openOutput(const std::string& path, bool overwrite, std::ofstream& out);
+// Flushes and closes out; an Error when anything written was lost (disk full, I/O error).
+void closeOutput(const std::string& path, std::ofstream& out);
+
 class Reader {
  public:
   // separator ',' splits at commas; ' ' splits at runs of blanks (TUM files). Fields are

@@ -18,10 +18,7 @@ const char* const kHeader =
 }  // namespace
 
 FrameTracksWriter::FrameTracksWriter(const std::string& path, bool overwrite) : path_(path) {
-  if (std::filesystem::exists(path) && !overwrite)
-    throw Error(path, 0, "file exists; pass overwrite to replace it");
-  out_.open(path, std::ios::trunc);
-  if (!out_) throw Error(path, 0, "cannot create file");
+  csv::openOutput(path, overwrite, out_);
   out_ << kHeader << '\n';
 }
 
@@ -61,13 +58,7 @@ void FrameTracksWriter::write(const FrameTracks& frame) {
   }
 }
 
-void FrameTracksWriter::close() {
-  if (!out_.is_open()) return;
-  out_.flush();
-  const bool ok = static_cast<bool>(out_);
-  out_.close();
-  if (!ok) throw Error(path_, 0, "write failed");
-}
+void FrameTracksWriter::close() { csv::closeOutput(path_, out_); }
 
 std::vector<FrameTracks> readFrameTracks(const std::string& path) {
   csv::Reader in(path);

@@ -17,13 +17,6 @@ std::string estimateHeader() {
 
 constexpr size_t kEstimateColumns = 1 + 3 + 3 + 4 + 3 + 3 + error_index::kSize;
 
-void openOutput(const std::string& path, bool overwrite, std::ofstream& out) {
-  if (std::filesystem::exists(path) && !overwrite)
-    throw Error(path, 0, "file exists; pass overwrite to replace it");
-  out.open(path, std::ios::trunc);
-  if (!out) throw Error(path, 0, "cannot create file");
-}
-
 // Strictly increasing finite times, so that every file written reads back.
 void checkTime(const std::string& path, double t, bool* has_last, double* last_t) {
   if (!std::isfinite(t)) throw Error(path, 0, "time is not finite");
@@ -35,14 +28,6 @@ void checkTime(const std::string& path, double t, bool* has_last, double* last_t
   *last_t = t;
 }
 
-void closeOutput(const std::string& path, std::ofstream& out) {
-  if (!out.is_open()) return;
-  out.flush();
-  const bool ok = static_cast<bool>(out);
-  out.close();
-  if (!ok) throw Error(path, 0, "write failed");
-}
-
 void checkReadTime(const csv::Reader& in, double t, bool first, double last_t) {
   if (!first && !(t > last_t))
     in.fail("time " + std::string(in.field(0)) + " is not after the previous " +
@@ -52,7 +37,7 @@ void checkReadTime(const csv::Reader& in, double t, bool first, double last_t) {
 }  // namespace
 
 EstimateCsvWriter::EstimateCsvWriter(const std::string& path, bool overwrite) : path_(path) {
-  openOutput(path, overwrite, out_);
+  csv::openOutput(path, overwrite, out_);
   out_ << estimateHeader() << '\n';
 }
 
@@ -69,11 +54,11 @@ void EstimateCsvWriter::write(const StateEstimate& e) {
   out_ << '\n';
 }
 
-void EstimateCsvWriter::close() { closeOutput(path_, out_); }
+void EstimateCsvWriter::close() { csv::closeOutput(path_, out_); }
 
 TumTrajectoryWriter::TumTrajectoryWriter(const std::string& path, bool overwrite)
     : path_(path) {
-  openOutput(path, overwrite, out_);
+  csv::openOutput(path, overwrite, out_);
   out_ << "# t x y z qx qy qz qw\n";
 }
 
@@ -85,7 +70,7 @@ void TumTrajectoryWriter::write(const NavState& s) {
   out_ << '\n';
 }
 
-void TumTrajectoryWriter::close() { closeOutput(path_, out_); }
+void TumTrajectoryWriter::close() { csv::closeOutput(path_, out_); }
 
 std::vector<StateEstimate> readEstimateCsv(const std::string& path) {
   csv::Reader in(path);
