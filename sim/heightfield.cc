@@ -153,7 +153,7 @@ Eigen::Vector3d Heightfield::normal(double x, double y) const {
   return Eigen::Vector3d(-g.x(), -g.y(), 1.0).normalized();
 }
 
-Eigen::Vector3d Heightfield::normalAtScale(double x, double y, double footprint) const {
+Eigen::Vector2d Heightfield::smoothGridGradient(double x, double y) const {
   // Bilinear interpolation of central-difference post gradients: the shading normal is
   // continuous across cell edges, so the grid does not show as facets up close.
   const double gx = std::clamp((x - x0_) / spacing_, 0.0, nx_ - 1.0);
@@ -167,8 +167,12 @@ Eigen::Vector3d Heightfield::normalAtScale(double x, double y, double footprint)
     return Eigen::Vector2d((post(ir, pj) - post(il, pj)) / ((ir - il) * spacing_),
                            (post(pi, jr) - post(pi, jl)) / ((jr - jl) * spacing_));
   };
-  Eigen::Vector2d g = (1 - u) * (1 - v) * postGradient(i, j) + u * (1 - v) * postGradient(i + 1, j) +
-                      (1 - u) * v * postGradient(i, j + 1) + u * v * postGradient(i + 1, j + 1);
+  return (1 - u) * (1 - v) * postGradient(i, j) + u * (1 - v) * postGradient(i + 1, j) +
+         (1 - u) * v * postGradient(i, j + 1) + u * v * postGradient(i + 1, j + 1);
+}
+
+Eigen::Vector3d Heightfield::normalAtScale(double x, double y, double footprint) const {
+  Eigen::Vector2d g = smoothGridGradient(x, y);
   if (detail_) {
     Eigen::Vector2d gd;
     detail_->evaluate(x, y, std::max(detail_->finestWavelength(), 2.0 * footprint), &gd);
@@ -177,12 +181,57 @@ Eigen::Vector3d Heightfield::normalAtScale(double x, double y, double footprint)
   return Eigen::Vector3d(-g.x(), -g.y(), 1.0).normalized();
 }
 
-double Heightfield::minWavelengthAt(const Ray& ray, double s) const {
-  if (!detail_) return 0.0;
+double Heightfield::geometryWavelength(double footprint) const {
   // Relief of wavelength below eight footprints has an amplitude below a third of a
   // footprint (amplitude/wavelength is 0.04 for the canyon), so leaving it out of the
   // geometry moves a pixel's hit by a fraction of the pixel; shading keeps it (normalAtScale).
-  return std::max(detail_->finestWavelength(), 8.0 * ray.footprint_per_metre * s);
+  return std::max(detail_->finestWavelength(), 8.0 * footprint);
+}
+
+SurfaceSample Heightfield::surfaceAtScale(double x, double y, double footprint) const {
+  // A mesh vertex holds the geometry band of intersectAtScale() in its height and normal:
+  // vertices are a few pixels apart, so finer shading relief would alias between them.
+  SurfaceSample sample;
+  sample.height = gridHeight(x, y);
+  Eigen::Vector2d g = smoothGridGradient(x, y);
+  if (detail_) {
+    Eigen::Vector2d gd;
+    sample.height += detail_->evaluate(x, y, geometryWavelength(footprint), &gd);
+    g += gd;
+  }
+  sample.normal = Eigen::Vector3d(-g.x(), -g.y(), 1.0).normalized();
+  return sample;
+}
+
+void Heightfield::heightRange(const Eigen::AlignedBox2d& box, double* lo, double* hi) const {
+  // The coarsest pyramid level at which the box spans at most 2x2 blocks bounds the bilinear
+  // surface; the detail adds at most its full amplitude.
+  auto cell = [](double c, double c0, double spacing, int cells) {
+    return std::clamp(static_cast<int>(std::floor((c - c0) / spacing)), 0, cells - 1);
+  };
+  const int i0 = cell(box.min().x(), x0_, spacing_, nx_ - 1);
+  const int i1 = cell(box.max().x(), x0_, spacing_, nx_ - 1);
+  const int j0 = cell(box.min().y(), y0_, spacing_, ny_ - 1);
+  const int j1 = cell(box.max().y(), y0_, spacing_, ny_ - 1);
+  int k = 0;
+  while (k + 1 < static_cast<int>(levels_.size()) &&
+         ((i1 >> k) - (i0 >> k) > 1 || (j1 >> k) - (j0 >> k) > 1))
+    ++k;
+  const Level& L = levels_[k];
+  float l = std::numeric_limits<float>::max(), h = std::numeric_limits<float>::lowest();
+  for (int bj = j0 >> k; bj <= std::min(j1 >> k, L.h - 1); ++bj)
+    for (int bi = i0 >> k; bi <= std::min(i1 >> k, L.w - 1); ++bi) {
+      l = std::min(l, L.lo[static_cast<size_t>(bj) * L.w + bi]);
+      h = std::max(h, L.hi[static_cast<size_t>(bj) * L.w + bi]);
+    }
+  const double amp = detail_ ? detail_->amplitudeBound(detail_->finestWavelength()) : 0.0;
+  *lo = l - amp;
+  *hi = h + amp;
+}
+
+double Heightfield::minWavelengthAt(const Ray& ray, double s) const {
+  if (!detail_) return 0.0;
+  return geometryWavelength(ray.footprint_per_metre * s);
 }
 
 std::optional<TerrainHit> Heightfield::intersect(const Eigen::Vector3d& origin,

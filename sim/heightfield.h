@@ -47,6 +47,9 @@ class Heightfield : public Terrain {
                                              double max_distance,
                                              double footprint_per_metre) const override;
   Eigen::Vector3d normalAtScale(double x, double y, double footprint) const override;
+  SurfaceSample surfaceAtScale(double x, double y, double footprint) const override;
+  double coarseHeight(double x, double y) const override { return gridHeight(x, y); }
+  void heightRange(const Eigen::AlignedBox2d& box, double* lo, double* hi) const override;
   Eigen::AlignedBox2d bounds() const override;
   double minHeight() const override { return min_height_; }
   double maxHeight() const override { return max_height_; }
@@ -70,6 +73,8 @@ class Heightfield : public Terrain {
                 double* s_hit) const;
   bool hitCell(const Ray& ray, int ci, int cj, double s_in, double s_out, double* s_hit) const;
   double minWavelengthAt(const Ray& ray, double s) const;
+  double geometryWavelength(double footprint) const;
+  Eigen::Vector2d smoothGridGradient(double x, double y) const;
   void buildPyramid();
 
   int nx_, ny_;

@@ -39,6 +39,7 @@ struct RenderOptions {
   double ambient = 0.15;            // fraction of light that is not direct sun
   double exposure = 0.8;            // grey level = 255 · exposure · radiance (clamped)
   int threads = 1;                  // render threads
+  double mesh_cell_px = 2.0;        // terrain mesh cell size in the image, pixels
   AlbedoOptions albedo;
 
   template <class V>
@@ -49,6 +50,8 @@ struct RenderOptions {
     v.field("ambient", ambient, "share of non-directional light", Check::between(0, 1));
     v.field("exposure", exposure, "grey = 255 * exposure * radiance", Check::positive());
     v.field("threads", threads, "render threads", Check::between(1, 256));
+    v.field("mesh_cell_px", mesh_cell_px, "terrain mesh cell in the image, px",
+            Check::between(0.5, 8));
     v.section("albedo", albedo);
   }
 };

@@ -13,6 +13,12 @@ struct TerrainHit {
   double distance = 0.0;                             // along the ray, metres
 };
 
+// What a renderer's mesh vertex needs of the surface at one (x, y).
+struct SurfaceSample {
+  double height = 0.0;
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // unit, z > 0
+};
+
 class Terrain {
  public:
   virtual ~Terrain() = default;
@@ -39,6 +45,20 @@ class Terrain {
   // out), so that shading does not alias.
   virtual Eigen::Vector3d normalAtScale(double x, double y, double footprint) const {
     return normal(x, y);
+  }
+  // Height and normal as intersectAtScale() resolves them for a pixel whose footprint on the
+  // ground is `footprint` metres: the surface a renderer's mesh samples, so that its image
+  // agrees with pixel rays cast through intersectAtScale().
+  virtual SurfaceSample surfaceAtScale(double x, double y, double footprint) const {
+    return {height(x, y), normalAtScale(x, y, footprint)};
+  }
+  // Height without the relief finer than the terrain's own grid (cheap): for level-of-detail
+  // decisions, which need the distance to the ground but not its detail.
+  virtual double coarseHeight(double x, double y) const { return height(x, y); }
+  // Lower and upper bounds of the height over `box` (conservative), for view culling.
+  virtual void heightRange(const Eigen::AlignedBox2d& box, double* lo, double* hi) const {
+    *lo = minHeight();
+    *hi = maxHeight();
   }
   // The (x, y) rectangle where the terrain is defined.
   virtual Eigen::AlignedBox2d bounds() const = 0;

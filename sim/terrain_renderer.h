@@ -2,8 +2,10 @@
 
 #include <Eigen/Geometry>
 #include <memory>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <optional>
+#include <vector>
 
 #include "core/pinhole_camera.h"
 #include "sim/render_options.h"
@@ -13,10 +15,11 @@ namespace sirvio::sim {
 
 class Albedo;
 
-// Ray-casting renderer: each pixel's ray meets the terrain at its first hit (exact
-// occlusion), is shaded Lambertian under the sun, times a procedural world-space albedo
-// band-limited to the pixel's footprint. Noise-free; the same inputs give the same bytes for
-// any thread count.
+// Terrain renderer: a view-dependent level-of-detail mesh of the terrain (cells of about
+// mesh_cell_px pixels, sampling the surface intersectAtScale() resolves) is rasterized into a
+// z-buffer, then each pixel's point on its own ray is shaded Lambertian under the sun, times a
+// procedural world-space albedo band-limited to the pixel's footprint. Noise-free; the same
+// inputs give the same bytes for any thread count.
 class TerrainRenderer {
  public:
   TerrainRenderer(std::shared_ptr<const Terrain> terrain, const RenderOptions& options);
@@ -28,7 +31,9 @@ class TerrainRenderer {
   cv::Mat render(const PinholeCamera& camera, const Eigen::Isometry3d& T_WC,
                  cv::Mat* depth = nullptr) const;
 
-  // The terrain point seen at pixel uv (the ray the renderer casts), if any.
+  // The terrain point seen at pixel uv, by casting the pixel's ray through
+  // intersectAtScale(): the exact surface the mesh approximates (within a small fraction of
+  // a pixel footprint away from occlusion edges), if any.
   std::optional<TerrainHit> pixelHit(const PinholeCamera& camera, const Eigen::Isometry3d& T_WC,
                                      const Eigen::Vector2d& uv) const;
 
@@ -40,6 +45,16 @@ class TerrainRenderer {
   RenderOptions options_;
   std::unique_ptr<const Albedo> albedo_;
   Eigen::Vector3d sun_W_;
+
+  // Normalized bearings [x, y] of every pixel of the last camera, undistorted once.
+  struct PixelBearings {
+    int width = 0, height = 0;
+    double fx = 0, fy = 0, cx = 0, cy = 0, k1 = 0, k2 = 0, p1 = 0, p2 = 0;
+    std::vector<double> x, y;
+  };
+  std::shared_ptr<const PixelBearings> bearings(const PinholeCamera& camera) const;
+  mutable std::mutex bearings_mutex_;
+  mutable std::shared_ptr<const PixelBearings> bearings_;
 };
 
 }  // namespace sirvio::sim

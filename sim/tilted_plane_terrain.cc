@@ -51,4 +51,18 @@ std::optional<TerrainHit> TiltedPlaneTerrain::intersect(const Eigen::Vector3d& o
   return hit;
 }
 
+void TiltedPlaneTerrain::heightRange(const Eigen::AlignedBox2d& box, double* lo,
+                                     double* hi) const {
+  // A plane takes its extremes at the corners of the (clamped) box.
+  const Eigen::AlignedBox2d b = box.intersection(bounds_);
+  *lo = std::numeric_limits<double>::max();
+  *hi = std::numeric_limits<double>::lowest();
+  for (auto corner : {Eigen::AlignedBox2d::BottomLeft, Eigen::AlignedBox2d::BottomRight,
+                      Eigen::AlignedBox2d::TopLeft, Eigen::AlignedBox2d::TopRight}) {
+    const Eigen::Vector2d c = b.isEmpty() ? box.corner(corner) : b.corner(corner);
+    *lo = std::min(*lo, height(c.x(), c.y()));
+    *hi = std::max(*hi, height(c.x(), c.y()));
+  }
+}
+
 }  // namespace sirvio::sim

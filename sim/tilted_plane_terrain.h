@@ -17,6 +17,7 @@ class TiltedPlaneTerrain : public Terrain {
   std::optional<TerrainHit> intersect(const Eigen::Vector3d& origin,
                                       const Eigen::Vector3d& direction,
                                       double max_distance) const override;
+  void heightRange(const Eigen::AlignedBox2d& box, double* lo, double* hi) const override;
   Eigen::AlignedBox2d bounds() const override { return bounds_; }
   double minHeight() const override { return min_height_; }
   double maxHeight() const override { return max_height_; }

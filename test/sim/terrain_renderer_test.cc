@@ -141,22 +141,43 @@ TEST(TerrainRenderer, PixelTerrainPointProjectsBackToThePixel) {
   T_WC.linear() = T_WC.linear() * Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()).toRotationMatrix();
   cv::Mat depth;
   const cv::Mat image = renderer.render(camera, T_WC, &depth);
-  int checked = 0;
-  for (int v = 5; v < camera.height(); v += 47)
-    for (int u = 3; u < camera.width(); u += 53) {
+  int checked = 0, hit_agrees = 0, sampled = 0;
+  std::vector<double> height_error, depth_error;
+  for (int v = 2; v < camera.height(); v += 7)
+    for (int u = 3; u < camera.width(); u += 9) {
+      ++sampled;
       const auto hit = renderer.pixelHit(camera, T_WC, Eigen::Vector2d(u, v));
-      if (!hit) {
-        EXPECT_EQ(depth.at<double>(v, u), 0.0);
-        continue;
-      }
+      const double d = depth.at<double>(v, u);
+      hit_agrees += static_cast<bool>(hit) == (d > 0.0);
+      if (!hit || !(d > 0.0)) continue;
       Eigen::Vector2d uv;
       ASSERT_TRUE(camera.project(T_WC.inverse() * hit->point, &uv));
       EXPECT_NEAR(uv.x(), u, 1e-6);
       EXPECT_NEAR(uv.y(), v, 1e-6);
-      EXPECT_NEAR(depth.at<double>(v, u), hit->distance, 1e-9 * hit->distance);
+      // The rendered point lies on the pixel's ray at the mesh depth; it must sit on the
+      // surface the ray caster resolves, within a fraction of the pixel's footprint.
+      const Eigen::Vector3d b_C = camera.unproject(Eigen::Vector2d(u, v));
+      const double footprint = d / (camera.fx() * b_C.squaredNorm());
+      const Eigen::Vector3d q = T_WC * (d * b_C.normalized());
+      height_error.push_back(std::fabs(q.z() - terrain->surfaceAtScale(q.x(), q.y(), footprint).height) /
+                             footprint);
+      depth_error.push_back(std::fabs(d - hit->distance) / hit->distance);
       ++checked;
     }
-  EXPECT_GT(checked, 50);
+  ASSERT_GT(checked, 2000);
+  EXPECT_GT(hit_agrees, 0.995 * sampled);
+  auto quantile = [](std::vector<double> x, double q) {
+    std::nth_element(x.begin(), x.begin() + static_cast<size_t>(q * (x.size() - 1)), x.end());
+    return x[static_cast<size_t>(q * (x.size() - 1))];
+  };
+  // Away from occlusion edges (a pixel either side of a wall's rim may see the other
+  // surface) the mesh is the ray caster's surface to within a tenth of a footprint.
+  EXPECT_LT(quantile(height_error, 0.5), 0.05);
+  EXPECT_LT(quantile(height_error, 0.95), 0.3);
+  EXPECT_LT(quantile(depth_error, 0.95), 1e-3);
+  std::printf("height error / footprint: median %.3f, 95%% %.3f, 99%% %.3f; depth 95%% %.2e\n",
+              quantile(height_error, 0.5), quantile(height_error, 0.95),
+              quantile(height_error, 0.99), quantile(depth_error, 0.95));
 }
 
 TEST(TerrainRenderer, SameInputsSameBytesForAnyThreadCount) {
