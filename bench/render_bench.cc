@@ -7,6 +7,8 @@
 #include "core/sensor_options.h"
 #include "sim/terrain_factory.h"
 #include "sim/terrain_renderer.h"
+#include "sim/terrain_view_mesh.h"
+#include "sim/triangle_rasterizer.h"
 
 namespace {
 
@@ -47,8 +49,48 @@ void BM_Render(benchmark::State& state) {
                                              benchmark::Counter::kIsRate);
 }
 
+// The renderer's geometry stages alone: building the view mesh (vertex surface samples and
+// projection) and rasterizing it into the z-buffer; shading is the rest of BM_Render.
+void BM_ViewMesh(benchmark::State& state) {
+  const double altitude = static_cast<double>(state.range(0));
+  const auto terrain = canyon();
+  const sirvio::PinholeCamera camera = sirvio::CameraOptions{}.camera();
+  const double x = 15000.0, y = -3000.0;
+  double step = 0.0;
+  size_t vertices = 0, triangles = 0;
+  for (auto _ : state) {
+    const double px = x + step, py = y + 0.5 * step;
+    step += 3.0;
+    const auto mesh = sirvio::sim::TerrainViewMesh::build(
+        *terrain, camera, nadir(px, py, terrain->height(px, py) + altitude), {}, 1);
+    vertices = mesh.vertices().size();
+    triangles = mesh.triangles().size();
+    benchmark::DoNotOptimize(mesh.vertices().data());
+  }
+  state.counters["vertices"] = static_cast<double>(vertices);
+  state.counters["triangles"] = static_cast<double>(triangles);
+}
+
+void BM_Rasterize(benchmark::State& state) {
+  const double altitude = static_cast<double>(state.range(0));
+  const auto terrain = canyon();
+  const sirvio::PinholeCamera camera = sirvio::CameraOptions{}.camera();
+  const double x = 15000.0, y = -3000.0;
+  const auto mesh = sirvio::sim::TerrainViewMesh::build(
+      *terrain, camera, nadir(x, y, terrain->height(x, y) + altitude), {}, 1);
+  sirvio::sim::SurfaceBuffer buffer;
+  for (auto _ : state) {
+    buffer.reset(camera.width(), camera.height());
+    sirvio::sim::rasterizeTriangles(mesh.vertices(), mesh.triangles(), 0, camera.height(),
+                                    &buffer);
+    benchmark::DoNotOptimize(buffer.inv_z.data());
+  }
+}
+
 }  // namespace
 
+BENCHMARK(BM_ViewMesh)->ArgName("altitude_m")->Arg(12000)->Arg(200)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Rasterize)->ArgName("altitude_m")->Arg(12000)->Arg(200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Render)
     ->ArgNames({"altitude_m", "threads"})
     ->Args({12000, 1})

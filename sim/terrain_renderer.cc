@@ -87,7 +87,11 @@ cv::Mat TerrainRenderer::render(const PinholeCamera& camera, const Eigen::Isomet
   mesh_options.cell_pixels = options_.mesh_cell_px;
   const TerrainViewMesh mesh =
       TerrainViewMesh::build(*terrain_, camera, T_WC, mesh_options, threads);
-  SurfaceBuffer surface(W, H);
+  // One z-buffer per calling thread, kept between frames (render() may run concurrently).
+  // Worker threads reach it through this reference (a thread_local name would be their own).
+  thread_local SurfaceBuffer scratch;
+  SurfaceBuffer& surface = scratch;
+  surface.reset(W, H);
   parallel(H, [&](int v0, int v1) {
     rasterizeTriangles(mesh.vertices(), mesh.triangles(), v0, v1, &surface);
   });

@@ -14,7 +14,10 @@ struct SurfaceBuffer {
   std::vector<double> inv_z;      // 1 / depth along the optical axis; 0: nothing drawn
   std::vector<float> nx, ny, nz;  // interpolated vertex normals (not normalized)
 
-  SurfaceBuffer(int w, int h);
+  SurfaceBuffer() = default;
+  SurfaceBuffer(int w, int h) { reset(w, h); }
+  // w × h pixels with nothing drawn (the storage is kept, so a buffer serves many frames).
+  void reset(int w, int h);
   size_t index(int u, int v) const { return static_cast<size_t>(v) * width + u; }
 };
 
