@@ -77,11 +77,11 @@ void rasterizeTriangles(const std::vector<ScreenVertex>& vertices,
     weight(a, b, &cu, &cv, &c0);
     for (int v = v0; v <= v1; ++v) {
       double* iz_row = &buffer->inv_z[buffer->index(0, v)];
-      for (int u = u0; u <= u1; ++u) {
-        const double wa = au * u + av * v + a0;
-        const double wb = bu * u + bv * v + b0;
-        const double wc = cu * u + cv * v + c0;
-        if (wa < -kEdgeSlack || wb < -kEdgeSlack || wc < -kEdgeSlack) continue;
+      // Weights step by (au, bu, cu) along the row.
+      double wa = au * u0 + av * v + a0, wb = bu * u0 + bv * v + b0, wc = cu * u0 + cv * v + c0;
+      for (int u = u0; u <= u1; ++u, wa += au, wb += bu, wc += cu) {
+        const bool inside = (wa >= -kEdgeSlack) & (wb >= -kEdgeSlack) & (wc >= -kEdgeSlack);
+        if (!inside) continue;
         const double iz = wa * a.inv_z + wb * b.inv_z + wc * c.inv_z;
         if (!(iz > iz_row[u])) continue;
         iz_row[u] = iz;
