@@ -1,10 +1,8 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <array>
-#include <cstdint>
-#include <vector>
 
+#include "sim/albedo_kernel.h"
 #include "sim/render_options.h"
 
 namespace sirvio::sim {
@@ -20,32 +18,22 @@ namespace sirvio::sim {
 //  - craterlets (4 m – 4 km cells): bowls lit on the far wall, bright rims on the sun side;
 //  - aeolian ripples in patches.
 // Rocks and craterlets give FAST corners at every altitude; plain value noise does not.
+// Evaluated in batches (sim/albedo_kernel.h): one octave at a time over many pixels, in SIMD.
 class Albedo {
  public:
   Albedo(const AlbedoOptions& options, const Eigen::Vector3d& sun_W);
 
-  // Albedo in (0, 1] at (x, y) for a footprint of `footprint` metres.
+  // Albedo in (0, 1] at (x, y) for a footprint of `footprint` metres; equals values() for
+  // that pixel bit for bit.
   double value(double x, double y, double footprint) const;
 
- private:
-  double patches(double x, double y, double footprint) const;
-  double rocks(double x, double y, double footprint) const;
-  double craters(double x, double y, double footprint) const;
-  double ripples(double x, double y, double footprint) const;
+  // out[i] = value(x[i], y[i], footprint[i]) for i < n, e.g. one image row: much faster per
+  // pixel than value(). A pixel's result does not depend on the other pixels or on n.
+  void values(const double* x, const double* y, const double* footprint, double* out,
+              int n) const;
 
-  AlbedoOptions options_;
-  Eigen::Vector2d sun_h_;     // unit horizontal direction towards the sun
-  double shadow_offset_;      // rock shadow offset, in rock radii
-  struct Octave {
-    double size;
-    uint32_t seed;
-    Eigen::Matrix2d R;
-    Eigen::Matrix2d R_scaled;  // R / size: world to lattice coordinates
-    double inv_size;           // 1 / size: cell index without a division
-    double density;            // rocks: probability that a cell holds one
-  };
-  std::vector<Octave> patch_octaves_, rock_octaves_, crater_octaves_;
-  std::array<uint32_t, 3> ripple_seeds_;  // crest direction, phase wander, patch mask
+ private:
+  albedo_kernel::Params params_;
 };
 
 }  // namespace sirvio::sim

@@ -20,6 +20,24 @@ inline uint32_t hash(int32_t x, int32_t y, uint32_t seed) {
   return h;
 }
 
+// hash() lane by lane on GCC vector types (U: unsigned, I: signed 32-bit lanes of one
+// width): hash(x, y, s) = hashMix(x kHashX ^ y kHashY ^ s kHashSeed), products mod 2^32, so
+// neighbouring cells share their products ((x + 1) kHashX = x kHashX + kHashX).
+constexpr uint32_t kHashX = 0x8da6b343u, kHashY = 0xd8163841u, kHashSeed = 0xcb1ab31fu;
+template <class U>
+inline U hashMix(U h) {
+  h ^= h >> 16;
+  h *= 0x7feb352du;
+  h ^= h >> 15;
+  h *= 0x846ca68bu;
+  h ^= h >> 16;
+  return h;
+}
+template <class U, class I>
+inline U hashLanes(I x, I y, uint32_t seed) {
+  return hashMix((U)x * kHashX ^ (U)y * kHashY ^ seed * kHashSeed);
+}
+
 // Uniform in [0, 1).
 inline double unit(uint32_t h) { return (h >> 8) * (1.0 / 16777216.0); }
 inline double unit(int32_t x, int32_t y, uint32_t seed) { return unit(hash(x, y, seed)); }

@@ -1,0 +1,1 @@
+sirvio_add_benchmark(albedo_bench DEPS sirvio_sim)
