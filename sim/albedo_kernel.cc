@@ -1,3 +1,9 @@
+// Before every include, so that the inline functions of the headers get it too: no FMA
+// contraction in any clone, for bit-identical results with and without FMA hardware.
+#pragma GCC optimize("fp-contract=off")
+// Vector arguments and returns never cross a call (all helpers are inlined, internal).
+#pragma GCC diagnostic ignored "-Wpsabi"
+
 #include "sim/albedo_kernel.h"
 
 #include <algorithm>
@@ -7,48 +13,50 @@
 
 #include "sim/terrain_noise.h"
 
-// The kernel works on 8 pixels at a time in GCC vector types, one octave at a time over a
+// The kernel works on 16 pixels at a time in GCC vector types, one octave at a time over a
 // chunk of pixels; a pixel outside an octave's band gets weight 0 instead of a branch. It is
-// cloned for AVX2 with a plain x86-64 fallback chosen at load time (each 8-lane operation is
-// then two SSE ones). Values are bit-identical between the clones, between lanes and for any
-// chunk: lane-wise IEEE operations only, no FMA (the "avx2" target does not include it, and
-// -std=c++17 turns contraction off), and an octave is skipped for a whole chunk only where
-// every pixel would have had weight 0, which changes no bit.
-// Vector arguments and returns never cross a call (all helpers are inlined, internal).
-#pragma GCC diagnostic ignored "-Wpsabi"
-
+// cloned for AVX-512 and AVX2 with a plain x86-64 fallback chosen at load time (a 16-lane
+// operation is then two AVX2 or four SSE ones). Values are bit-identical between the clones,
+// between lanes and for any chunk: lane-wise IEEE operations only, no FMA (pragma above), and
+// an octave or a vector is skipped only where every pixel would have had weight 0, which
+// changes no bit.
 namespace sirvio::sim::albedo_kernel {
 namespace {
 
-constexpr int kLanes = 8;
+constexpr int kLanes = 16;
 constexpr int kVectors = kChunk / kLanes;
-static_assert(kChunk % kLanes == 0);
+static_assert(kChunk % kLanes == 0 && kLanes == 16, "any() reduces 16 lanes");
 
 using F = float __attribute__((vector_size(4 * kLanes)));
 using I = int32_t __attribute__((vector_size(4 * kLanes)));
 using U = uint32_t __attribute__((vector_size(4 * kLanes)));
 using D = double __attribute__((vector_size(8 * kLanes)));
 
-[[gnu::always_inline]] inline F toF(D v) { return __builtin_convertvector(v, F); }
-[[gnu::always_inline]] inline D toD(F v) { return __builtin_convertvector(v, D); }
-[[gnu::always_inline]] inline F toF(I v) { return __builtin_convertvector(v, F); }
+[[gnu::always_inline]] inline F toF(const D& v) { return __builtin_convertvector(v, F); }
+[[gnu::always_inline]] inline D toD(const F& v) { return __builtin_convertvector(v, D); }
+[[gnu::always_inline]] inline F toF(const I& v) { return __builtin_convertvector(v, F); }
 [[gnu::always_inline]] inline F splat(float v) { return F{} + v; }
 
-[[gnu::always_inline]] inline F min(F a, F b) { return b < a ? b : a; }
-[[gnu::always_inline]] inline F max(F a, F b) { return a < b ? b : a; }
-[[gnu::always_inline]] inline F clamp(F v, float lo, float hi) {
+[[gnu::always_inline]] inline F min(const F& a, const F& b) { return b < a ? b : a; }
+[[gnu::always_inline]] inline F max(const F& a, const F& b) { return a < b ? b : a; }
+[[gnu::always_inline]] inline F clamp(const F& v, float lo, float hi) {
   return min(max(v, splat(lo)), splat(hi));
 }
 // x where the pixel takes part (mask lane -1), else 0.
-[[gnu::always_inline]] inline F where(I mask, F x) { return (F)(mask & (I)x); }
+[[gnu::always_inline]] inline F where(const I& mask, const F& x) { return (F)(mask & (I)x); }
 
-[[gnu::always_inline]] inline bool any(I mask) {
-  uint64_t w[kLanes / 2];
-  std::memcpy(w, &mask, sizeof mask);
-  return (w[0] | w[1] | w[2] | w[3]) != 0;
+// Some lane set: OR of the halves down to 4 lanes (a vector test, not a store and reload).
+[[gnu::always_inline]] inline bool any(const I& mask) {
+  using I8 = int32_t __attribute__((vector_size(32)));
+  using I4 = int32_t __attribute__((vector_size(16)));
+  const I8 a = __builtin_shufflevector(mask, mask, 0, 1, 2, 3, 4, 5, 6, 7) |
+               __builtin_shufflevector(mask, mask, 8, 9, 10, 11, 12, 13, 14, 15);
+  const I4 b =
+      __builtin_shufflevector(a, a, 0, 1, 2, 3) | __builtin_shufflevector(a, a, 4, 5, 6, 7);
+  return (b[0] | b[1] | b[2] | b[3]) != 0;
 }
 
-[[gnu::always_inline]] inline F smoothstep(F e0, F e1, F x) {
+[[gnu::always_inline]] inline F smoothstep(const F& e0, const F& e1, const F& x) {
   const F t = clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);
   return t * t * (3.0f - 2.0f * t);
 }
@@ -56,7 +64,7 @@ using D = double __attribute__((vector_size(8 * kLanes)));
 // sqrt by the bit-level reciprocal square root estimate and two Newton steps: relative error
 // below 5e-6, i.e. micrometres on rock distances and nothing visible on edge widths; no
 // library call, so it stays in the vector. The floor 1e-20 keeps x = 0 finite (sqrt = 0).
-[[gnu::always_inline]] inline F sqrtApprox(F x) {
+[[gnu::always_inline]] inline F sqrtApprox(const F& x) {
   const F xs = max(x, splat(1e-20f));
   F y = (F)(0x5f3759df - ((I)xs >> 1));
   y = y * (1.5f - 0.5f * xs * y * y);
@@ -66,7 +74,7 @@ using D = double __attribute__((vector_size(8 * kLanes)));
 
 // sin(a) for |a| <= pi/2 by its Taylor polynomial to a^9: error below 4e-6, far under the
 // ripples' 0.1 contrast.
-[[gnu::always_inline]] inline F sinHalfTurn(F a) {
+[[gnu::always_inline]] inline F sinHalfTurn(const F& a) {
   const F a2 = a * a;
   return a * (1.0f + a2 * (-1.0f / 6.0f +
                            a2 * (1.0f / 120.0f + a2 * (-1.0f / 5040.0f + a2 * (1.0f / 362880.0f)))));
@@ -77,7 +85,7 @@ constexpr float kPi = 3.14159265358979f;
 // floor through int32 and a correction: one vector conversion even on SSE2; valid while
 // |q| < 2^31, i.e. cells above 2e-5 m over ±41 km. Returns the cell and the fraction in
 // [0, 1], which float resolves to 2^-24 of a cell.
-[[gnu::always_inline]] inline void floorLanes(D q, I& cell, F& fraction) {
+[[gnu::always_inline]] inline void floorLanes(const D& q, I& cell, F& fraction) {
   I i = __builtin_convertvector(q, I);
   i += __builtin_convertvector(q < __builtin_convertvector(i, D), I);  // -1 where truncated up
   cell = i;
@@ -86,7 +94,7 @@ constexpr float kPi = 3.14159265358979f;
 
 // sin(2 pi t) for any t: the turn is reduced in double (the ripple phase reaches ~2e4 turns),
 // then folded onto |2 pi s| <= pi/2 with sin(pi - a) = sin(a).
-[[gnu::always_inline]] inline F sinTurns(D t) {
+[[gnu::always_inline]] inline F sinTurns(const D& t) {
   I cell;
   F f;
   floorLanes(t, cell, f);
@@ -95,7 +103,7 @@ constexpr float kPi = 3.14159265358979f;
   return -sinHalfTurn(2.0f * kPi * s);
 }
 
-[[gnu::always_inline]] inline F unit(U h) {
+[[gnu::always_inline]] inline F unit(const U& h) {
   return toF((I)(h >> 8)) * (1.0f / 16777216.0f);  // h >> 8 < 2^24: exact, as noise::unit
 }
 
@@ -103,7 +111,7 @@ constexpr float kPi = 3.14159265358979f;
 // the 4096 m world grid cell it lies in: the lattice image of P0 is split in double into a
 // cell and a fraction (world coordinates reach ±41 km), the offset p - P0 (< 4096 m) is
 // turned in float, to 0.25 mm, i.e. under 2e-4 cells of the finest lattice (3 m). Where all
-// 8 pixels of a vector share P0, as along almost every image row, its lattice image is
+// 16 pixels of a vector share P0, as along almost every image row, its lattice image is
 // computed once (in scalar double: the same operations as the lane-wise path, so the same
 // bits) and reused until P0 changes.
 constexpr double kReferenceGrid = 4096.0;
@@ -131,7 +139,7 @@ struct Lattice {
 }
 
 // floor in float, for the offsets' part of the lattice coordinates (|q| < 2^24).
-[[gnu::always_inline]] inline void floorLanes(F q, I& cell, F& fraction) {
+[[gnu::always_inline]] inline void floorLanes(const F& q, I& cell, F& fraction) {
   I i = __builtin_convertvector(q, I);
   i += q < toF(i);  // -1 where truncated up
   cell = i;
@@ -184,7 +192,7 @@ struct Noise {
 };
 
 // All lanes of a vector in cell (ix[0], iy[0]).
-[[gnu::always_inline]] inline bool oneCell(I ix, I iy) {
+[[gnu::always_inline]] inline bool oneCell(const I& ix, const I& iy) {
   return !any((ix ^ ix[0]) | (iy ^ iy[0]));
 }
 
@@ -197,7 +205,7 @@ template <bool kGradient>
   const uint32_t seed_term = seed * noise::kHashSeed;
   bool cached = false;
   int32_t cached_x = 0, cached_y = 0;
-  F a, b, c, d;
+  F a{}, b{}, c{}, d{};
   for (int j = 0; j < P.vectors; ++j) {
     const I ix = L.ix[j], iy = L.iy[j];
     const bool one_cell = oneCell(ix, iy);
@@ -266,7 +274,7 @@ template <bool kGradient>
 }
 
 // Share of a disk of radius r covered at distance d, its edge softened over 1 / inv_w.
-[[gnu::always_inline]] inline F coverage(F d, F r, F inv_w) {
+[[gnu::always_inline]] inline F coverage(const F& d, const F& r, const F& inv_w) {
   return clamp((r - d) * inv_w + 0.5f, 0.0f, 1.0f);
 }
 
@@ -389,7 +397,7 @@ template <bool kGradient>
 
 }  // namespace
 
-__attribute__((target_clones("avx2", "default"))) void evaluate(const Params& p,
+__attribute__((target_clones("avx512f", "avx2", "default"))) void evaluate(const Params& p,
                                                                  const double* x,
                                                                  const double* y,
                                                                  const double* footprint,

@@ -25,7 +25,8 @@ inline uint32_t hash(int32_t x, int32_t y, uint32_t seed) {
 // neighbouring cells share their products ((x + 1) kHashX = x kHashX + kHashX).
 constexpr uint32_t kHashX = 0x8da6b343u, kHashY = 0xd8163841u, kHashSeed = 0xcb1ab31fu;
 template <class U>
-inline U hashMix(U h) {
+inline U hashMix(const U& input) {
+  U h = input;
   h ^= h >> 16;
   h *= 0x7feb352du;
   h ^= h >> 15;
@@ -34,7 +35,7 @@ inline U hashMix(U h) {
   return h;
 }
 template <class U, class I>
-inline U hashLanes(I x, I y, uint32_t seed) {
+inline U hashLanes(const I& x, const I& y, uint32_t seed) {
   return hashMix((U)x * kHashX ^ (U)y * kHashY ^ seed * kHashSeed);
 }
 
