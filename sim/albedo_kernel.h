@@ -7,8 +7,9 @@
 // albedo_kernel.cc, so that file's AVX2 clones cannot meet Eigen's alignment ABI.
 namespace sirvio::sim::albedo_kernel {
 
-// Pixels per kernel call: scratch arrays live on the stack.
-constexpr int kChunk = 256;
+// Pixels per kernel call, one row of the default camera (fewer cost more per pixel): the
+// scratch arrays live on the stack, 125 KB.
+constexpr int kChunk = 640;
 
 struct Octave {
   double to_lattice[4];  // world (x, y) to lattice (x, y): row-major 2x2, R / size

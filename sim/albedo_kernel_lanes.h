@@ -205,8 +205,8 @@ template <bool kGradient>
 // fBm (H ≈ 0.75) without the octaves finer than two footprints, thresholded with an edge one
 // footprint wide (the footprint times the field's gradient); a smooth large-scale tone.
 [[gnu::always_inline]] inline void patches(const Params& p, const Pixels& P, F* out) {
-  F f[kVectors] = {}, gx[kVectors] = {}, gy[kVectors] = {}, tone[kVectors] = {},
-    w[kVectors];
+  F f[kVectors], gx[kVectors], gy[kVectors], tone[kVectors], w[kVectors];
+  for (int j = 0; j < P.vectors; ++j) f[j] = gx[j] = gy[j] = tone[j] = F{};
   Lattice L;
   Noise s;
   for (const Octave& o : p.patches) {
