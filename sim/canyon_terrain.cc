@@ -71,6 +71,21 @@ CanyonDetail::CanyonDetail(double first_wavelength, double first_amplitude,
     lambda *= 0.5;
     amp *= 0.5;
   }
+  for (const Octave& o : octaves_) {
+    canyon_detail_kernel::Octave k;
+    k.wavelength = o.wavelength;
+    k.log_wavelength = o.log_wavelength;
+    k.amplitude = o.amplitude;
+    for (int r = 0; r < 2; ++r)
+      for (int c = 0; c < 2; ++c) {
+        k.R_scaled[2 * r + c] = o.R_scaled(r, c);
+        k.to_gradient[2 * r + c] = o.to_gradient(r, c);
+      }
+    k.offset[0] = o.offset.x();
+    k.offset[1] = o.offset.y();
+    k.seed = o.seed;
+    kernel_octaves_.push_back(k);
+  }
   amplitude_sum_.assign(1, 0.0);
   gradient_sum_.assign(1, 0.0);
   for (const Octave& o : octaves_) {
@@ -98,6 +113,12 @@ double CanyonDetail::evaluate(double x, double y, double min_wavelength,
   }
   if (gradient) *gradient = g;
   return h;
+}
+
+void CanyonDetail::evaluateBatch(const double* x, const double* y, const double* min_wavelength,
+                                 double* h, double* gx, double* gy, int n) const {
+  canyon_detail_kernel::evaluate(kernel_octaves_.data(), static_cast<int>(kernel_octaves_.size()),
+                                 x, y, min_wavelength, h, gx, gy, n);
 }
 
 int CanyonDetail::activeOctaves(double min_wavelength) const {

@@ -3,6 +3,7 @@
 #include <memory>
 #include <vector>
 
+#include "sim/canyon_detail_kernel.h"
 #include "sim/heightfield.h"
 #include "sim/terrain_options.h"
 
@@ -19,6 +20,8 @@ class CanyonDetail : public HeightDetail {
 
   double evaluate(double x, double y, double min_wavelength,
                   Eigen::Vector2d* gradient) const override;
+  void evaluateBatch(const double* x, const double* y, const double* min_wavelength, double* h,
+                     double* gx, double* gy, int n) const override;
   double amplitudeBound(double min_wavelength) const override;
   double gradientBound(double min_wavelength) const override;
   double finestWavelength() const override { return octaves_.back().wavelength; }
@@ -35,6 +38,7 @@ class CanyonDetail : public HeightDetail {
     uint32_t seed;
   };
   std::vector<Octave> octaves_;
+  std::vector<canyon_detail_kernel::Octave> kernel_octaves_;  // the same, as plain data
   std::vector<double> amplitude_sum_, gradient_sum_;  // over the first k octaves
 };
 

@@ -203,6 +203,26 @@ SurfaceSample Heightfield::surfaceAtScale(double x, double y, double footprint) 
   return sample;
 }
 
+void Heightfield::surfacesAtScale(const double* x, const double* y, const double* footprint,
+                                  SurfaceSample* out, int n) const {
+  if (!detail_) {
+    for (int i = 0; i < n; ++i) out[i] = surfaceAtScale(x[i], y[i], footprint[i]);
+    return;
+  }
+  thread_local std::vector<double> band, h, gx, gy;
+  band.resize(n);
+  h.resize(n);
+  gx.resize(n);
+  gy.resize(n);
+  for (int i = 0; i < n; ++i) band[i] = geometryWavelength(footprint[i]);
+  detail_->evaluateBatch(x, y, band.data(), h.data(), gx.data(), gy.data(), n);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d g = smoothGridGradient(x[i], y[i]) + Eigen::Vector2d(gx[i], gy[i]);
+    out[i].height = gridHeight(x[i], y[i]) + h[i];
+    out[i].normal = Eigen::Vector3d(-g.x(), -g.y(), 1.0).normalized();
+  }
+}
+
 void Heightfield::heightRange(const Eigen::AlignedBox2d& box, double* lo, double* hi) const {
   // The coarsest pyramid level at which the box spans at most 2x2 blocks bounds the bilinear
   // surface; the detail adds at most its full amplitude.

@@ -19,6 +19,17 @@ class HeightDetail {
   // Detail height and gradient at (x, y) with octaves of wavelength >= min_wavelength.
   virtual double evaluate(double x, double y, double min_wavelength,
                           Eigen::Vector2d* gradient) const = 0;
+  // evaluate() for n points, each with its own band (a mesh patch's vertices):
+  // h[i], and the gradient in (gx[i], gy[i]).
+  virtual void evaluateBatch(const double* x, const double* y, const double* min_wavelength,
+                             double* h, double* gx, double* gy, int n) const {
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector2d g;
+      h[i] = evaluate(x[i], y[i], min_wavelength[i], &g);
+      gx[i] = g.x();
+      gy[i] = g.y();
+    }
+  }
   // |evaluate()| <= amplitudeBound(), |gradient| <= gradientBound() for that band.
   virtual double amplitudeBound(double min_wavelength) const = 0;
   virtual double gradientBound(double min_wavelength) const = 0;
@@ -48,6 +59,8 @@ class Heightfield : public Terrain {
                                              double footprint_per_metre) const override;
   Eigen::Vector3d normalAtScale(double x, double y, double footprint) const override;
   SurfaceSample surfaceAtScale(double x, double y, double footprint) const override;
+  void surfacesAtScale(const double* x, const double* y, const double* footprint,
+                       SurfaceSample* out, int n) const override;
   double coarseHeight(double x, double y) const override { return gridHeight(x, y); }
   void heightRange(const Eigen::AlignedBox2d& box, double* lo, double* hi) const override;
   Eigen::AlignedBox2d bounds() const override;

@@ -52,6 +52,11 @@ class Terrain {
   virtual SurfaceSample surfaceAtScale(double x, double y, double footprint) const {
     return {height(x, y), normalAtScale(x, y, footprint)};
   }
+  // surfaceAtScale() at n points (a renderer's mesh patch): out[i] for (x[i], y[i]).
+  virtual void surfacesAtScale(const double* x, const double* y, const double* footprint,
+                               SurfaceSample* out, int n) const {
+    for (int i = 0; i < n; ++i) out[i] = surfaceAtScale(x[i], y[i], footprint[i]);
+  }
   // Height without the relief finer than the terrain's own grid (cheap): for level-of-detail
   // decisions, which need the distance to the ground but not its detail.
   virtual double coarseHeight(double x, double y) const { return height(x, y); }

@@ -107,6 +107,14 @@ cv::Mat TerrainRenderer::render(const PinholeCamera& camera, const Eigen::Isomet
   auto shadeRow = [&](int v) {
     uint8_t* row = image.ptr<uint8_t>(v);
     double* drow = depth ? depth->ptr<double>(v) : nullptr;
+    // The row's drawn pixels first (point, normal, footprint), then one albedo batch.
+    thread_local std::vector<int> column;
+    thread_local std::vector<double> x, y, footprint, albedo, lambert;
+    column.clear();
+    x.clear();
+    y.clear();
+    footprint.clear();
+    lambert.clear();
     for (int u = 0; u < W; ++u) {
       const size_t k = surface.index(u, v);
       const double iz = surface.inv_z[k];
@@ -123,15 +131,21 @@ cv::Mat TerrainRenderer::render(const PinholeCamera& camera, const Eigen::Isomet
       if (drow) drow[u] = distance;
       const Eigen::Vector3d n =
           Eigen::Vector3d(surface.nx[k], surface.ny[k], surface.nz[k]).normalized();
+      column.push_back(u);
+      x.push_back(point.x());
+      y.push_back(point.y());
       // A pixel subtends about cos²θ / fx radians at angle θ off the axis (|b|² = 1 / cos²θ);
       // its footprint on the ground stretches as the surface turns away from the ray.
-      const double footprint =
-          distance * inv_fx / b2 / std::max(std::fabs(n.dot(d_W)), 0.2);
-      const double albedo = albedo_->value(point.x(), point.y(), footprint);
+      footprint.push_back(distance * inv_fx / b2 / std::max(std::fabs(n.dot(d_W)), 0.2));
       // Lambertian, normalized so that level ground under the sun has radiance = albedo.
-      const double lambert = std::max(0.0, n.dot(sun_W_)) * inv_sun_z;
-      const double radiance = albedo * (ambient + (1.0 - ambient) * lambert);
-      row[u] = static_cast<uint8_t>(std::clamp(gain * radiance + 0.5, 0.0, 255.0));
+      lambert.push_back(std::max(0.0, n.dot(sun_W_)) * inv_sun_z);
+    }
+    albedo.resize(column.size());
+    albedo_->values(x.data(), y.data(), footprint.data(), albedo.data(),
+                    static_cast<int>(column.size()));
+    for (size_t i = 0; i < column.size(); ++i) {
+      const double radiance = albedo[i] * (ambient + (1.0 - ambient) * lambert[i]);
+      row[column[i]] = static_cast<uint8_t>(std::clamp(gain * radiance + 0.5, 0.0, 255.0));
     }
   };
   parallel(H, [&](int v0, int v1) {

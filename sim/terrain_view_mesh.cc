@@ -165,27 +165,35 @@ PatchMesh meshPatch(const View& view, const Node& n,
   const int64_t i0 = n.i * P, j0 = n.j * P;
   const double fx = view.camera.fx();
   const int row = P + 1;
-  std::vector<Eigen::Vector3d> points(static_cast<size_t>(row) * row);
-  mesh.vertices.resize(points.size());
+  const size_t count = static_cast<size_t>(row) * row;
+  thread_local std::vector<double> xs, ys, footprints;
+  thread_local std::vector<SurfaceSample> samples;
+  xs.resize(count);
+  ys.resize(count);
+  footprints.resize(count);
+  samples.resize(count);
   for (int b = 0; b <= P; ++b)
     for (int a = 0; a <= P; ++a) {
-      const Eigen::Vector2d xy =
-          (view.origin + Eigen::Vector2d(static_cast<double>(i0 + a) * cell,
-                                         static_cast<double>(j0 + b) * cell))
-              .cwiseMax(view.bounds.min())
-              .cwiseMin(view.bounds.max());
+      const size_t k = static_cast<size_t>(b) * row + a;
+      xs[k] = std::clamp(view.origin.x() + static_cast<double>(i0 + a) * cell,
+                         view.bounds.min().x(), view.bounds.max().x());
+      ys[k] = std::clamp(view.origin.y() + static_cast<double>(j0 + b) * cell,
+                         view.bounds.min().y(), view.bounds.max().y());
       // The pixel footprint at the vertex's coarse position, fp = z² / (fx·|p_C|) (a pixel
       // subtends cos²θ / fx rad): a function of (x, y) and the camera alone.
       const Eigen::Vector3d p0_C =
-          view.R_CW * (Eigen::Vector3d(xy.x(), xy.y(), view.terrain.coarseHeight(xy.x(), xy.y())) -
-                       view.p_WC);
-      const double footprint =
-          p0_C.z() > kNearPlane ? p0_C.z() * p0_C.z() / (fx * p0_C.norm()) : cell;
-      const SurfaceSample s = view.terrain.surfaceAtScale(xy.x(), xy.y(), footprint);
-      const size_t k = static_cast<size_t>(b) * row + a;
-      points[k] = Eigen::Vector3d(xy.x(), xy.y(), s.height);
-      mesh.vertices[k] = view.project(points[k], s.normal);
+          view.R_CW *
+          (Eigen::Vector3d(xs[k], ys[k], view.terrain.coarseHeight(xs[k], ys[k])) - view.p_WC);
+      footprints[k] = p0_C.z() > kNearPlane ? p0_C.z() * p0_C.z() / (fx * p0_C.norm()) : cell;
     }
+  view.terrain.surfacesAtScale(xs.data(), ys.data(), footprints.data(), samples.data(),
+                               static_cast<int>(count));
+  std::vector<Eigen::Vector3d> points(count);
+  mesh.vertices.resize(count);
+  for (size_t k = 0; k < count; ++k) {
+    points[k] = Eigen::Vector3d(xs[k], ys[k], samples[k].height);
+    mesh.vertices[k] = view.project(points[k], samples[k].normal);
+  }
   auto valid = [&](uint32_t k) { return mesh.vertices[k].inv_z > 0.0; };
   auto addTriangle = [&](uint32_t a, uint32_t b, uint32_t c) {
     if (valid(a) && valid(b) && valid(c)) mesh.triangles.push_back({a, b, c});

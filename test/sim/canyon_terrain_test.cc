@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include "sim/canyon_terrain.h"
 
@@ -90,6 +92,41 @@ TEST(CanyonTerrain, NormalIsTheGradientOfHeight) {
     const double gy = (t.height(p.x(), p.y() + e) - t.height(p.x(), p.y() - e)) / (2 * e);
     const Eigen::Vector3d expected = Eigen::Vector3d(-gx, -gy, 1.0).normalized();
     EXPECT_LT((t.normal(p.x(), p.y()) - expected).norm(), 1e-4);
+  }
+}
+
+TEST(CanyonTerrain, BatchDetailEqualsThePointwiseDetail) {
+  // The mesh evaluates its vertices in batches (vector lanes, padding on the last); every
+  // point must get what the ray caster's scalar evaluate() gives it, whatever its band and
+  // its neighbours in the batch.
+  const HeightDetail& detail = *defaultCanyon().detail();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> pos(-40000.0, 40000.0), band(-3.0, 8.0);
+  for (const int n : {1, 7, 8, 9, 100}) {
+    std::vector<double> x(n), y(n), m(n), h(n), gx(n), gy(n);
+    for (int i = 0; i < n; ++i) {
+      x[i] = pos(rng);
+      y[i] = pos(rng);
+      m[i] = std::exp2(band(rng));  // 0.125 m to 256 m: none to all octaves
+    }
+    detail.evaluateBatch(x.data(), y.data(), m.data(), h.data(), gx.data(), gy.data(), n);
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector2d g;
+      const double expected = detail.evaluate(x[i], y[i], m[i], &g);
+      EXPECT_NEAR(h[i], expected, 1e-12 * (1.0 + std::fabs(expected)));
+      EXPECT_NEAR(gx[i], g.x(), 1e-12);
+      EXPECT_NEAR(gy[i], g.y(), 1e-12);
+    }
+  }
+  // The surface a mesh vertex samples agrees with the point query too.
+  const std::vector<double> x = {100.0, -5000.5, 20000.25}, y = {-7.0, 3000.0, -15000.0};
+  const std::vector<double> fp = {0.3, 2.0, 40.0};
+  std::vector<SurfaceSample> batch(3);
+  defaultCanyon().surfacesAtScale(x.data(), y.data(), fp.data(), batch.data(), 3);
+  for (int i = 0; i < 3; ++i) {
+    const SurfaceSample one = defaultCanyon().surfaceAtScale(x[i], y[i], fp[i]);
+    EXPECT_NEAR(batch[i].height, one.height, 1e-9);
+    EXPECT_LT((batch[i].normal - one.normal).norm(), 1e-12);
   }
 }
 

@@ -46,9 +46,13 @@ TEST(TriangleRasterizer, TwoTrianglesOfASquareCoverEveryPixelCentreInsideIt) {
       for (int x = 0; x < 48; ++x) {
         const bool inside = x > x0 && x < x1 && y > y0 && y < y1;
         const size_t k = static_cast<size_t>(y) * 48 + x;
-        if (inside) EXPECT_TRUE(a[k] || b[k]) << "gap at " << x << "," << y;
+        if (inside) {
+          EXPECT_TRUE(a[k] || b[k]) << "gap at " << x << "," << y;
+        }
         const bool outside = x < x0 - 1e-6 || x > x1 + 1e-6 || y < y0 - 1e-6 || y > y1 + 1e-6;
-        if (outside) EXPECT_FALSE(a[k] || b[k]) << "spill at " << x << "," << y;
+        if (outside) {
+          EXPECT_FALSE(a[k] || b[k]) << "spill at " << x << "," << y;
+        }
       }
   }
 }
@@ -104,7 +108,9 @@ TEST(TriangleRasterizer, RowBandsGiveTheSameBufferAsOnePass) {
   EXPECT_GT(covered(whole), 3000);
   EXPECT_EQ(whole.inv_z, bands.inv_z);
   for (size_t k = 0; k < whole.inv_z.size(); ++k)
-    if (whole.inv_z[k] > 0.0) EXPECT_EQ(whole.nz[k], bands.nz[k]);
+    if (whole.inv_z[k] > 0.0) {
+      EXPECT_EQ(whole.nz[k], bands.nz[k]);
+    }
 }
 
 TEST(TriangleRasterizer, DegenerateAndOffImageTrianglesDrawNothing) {
