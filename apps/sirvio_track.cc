@@ -4,6 +4,9 @@
 //   OUT/frontend.yaml the frontend options used
 //   OUT/images/       every K-th image with its tracks (--draw_every K): ordinary green,
 //                     range features red (paper Fig. 6), the LRF pixel as a yellow cross
+//   OUT/track_errors.csv  with --truth_config (a dataset sirvio_sim wrote, and the config it
+//                     was written with): every observation's distance from the true
+//                     projection of its track's first-frame terrain point (sim/track_truth.h)
 // Progress goes to stderr. An existing OUT is refused unless --overwrite.
 #include <gflags/gflags.h>
 
@@ -20,11 +23,16 @@
 
 #include "apps/app_support.h"
 #include "core/config.h"
+#include "core/csv.h"
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/tracks_io.h"
 #include "frontend/feature_tracker.h"
 #include "frontend/frame_inputs.h"
+#include "sim/simulation.h"
+#include "sim/terrain_factory.h"
+#include "sim/terrain_renderer.h"
+#include "sim/track_truth.h"
 
 DEFINE_string(dataset, "", "dataset folder (SEQ or SEQ/mav0)");
 DEFINE_string(out, "", "output folder");
@@ -34,6 +42,8 @@ DEFINE_bool(overwrite, false, "replace an existing output folder's files");
 DEFINE_int32(draw_every, 0, "write every K-th image with tracks drawn; 0: none");
 DEFINE_bool(use_gyro, true, "seed KLT and RANSAC with the gyro rotation between images");
 DEFINE_double(range_tolerance, 0.005, "s; an LRF reading this close to an image belongs to it");
+DEFINE_string(truth_config, "", "the sirvio_sim config that wrote the dataset: measure every "
+                                "track against the true terrain and poses");
 
 namespace {
 
@@ -72,6 +82,23 @@ void draw(const cv::Mat& grey, const sirvio::FrameTracks& frame,
   if (!cv::imwrite(path, img)) throw sirvio::Error(path, 0, "cannot write image");
 }
 
+// The ground-truth pose of the IMU at t, interpolated between the dataset's samples.
+Eigen::Isometry3d truePose(const std::vector<sirvio::NavState>& truth, double t,
+                           const std::string& dataset) {
+  const auto later = std::lower_bound(truth.begin(), truth.end(), t,
+                                      [](const sirvio::NavState& s, double t) { return s.t < t; });
+  if (truth.empty() || later == truth.end() || (later == truth.begin() && later->t > t + 1e-9))
+    throw sirvio::Error(dataset, 0,
+                        "no ground truth around image time " + std::to_string(t) + " s");
+  const sirvio::NavState& b = *later;
+  const sirvio::NavState& a = later == truth.begin() ? b : *std::prev(later);
+  const double s = b.t > a.t ? (t - a.t) / (b.t - a.t) : 0.0;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = a.q_WI.slerp(s, b.q_WI).toRotationMatrix();
+  T.translation() = (1.0 - s) * a.p_WI + s * b.p_WI;
+  return T;
+}
+
 int run() {
   if (FLAGS_dataset.empty() || FLAGS_out.empty())
     throw sirvio::Error("--dataset and --out are required");
@@ -99,6 +126,24 @@ int run() {
     if (!yaml) throw sirvio::Error((out / "frontend.yaml").string(), 0, "cannot write");
   }
 
+  // Ground truth for simulated datasets: the terrain and renderer the images came from.
+  std::shared_ptr<const sirvio::sim::Terrain> terrain;
+  std::unique_ptr<sirvio::sim::TerrainRenderer> renderer;
+  std::unique_ptr<sirvio::sim::TrackTruth> truth;
+  std::ofstream errors_csv;
+  const std::string errors_path = (out / "track_errors.csv").string();
+  if (!FLAGS_truth_config.empty()) {
+    if (!reader.hasGroundTruth())
+      throw sirvio::Error(FLAGS_dataset, 0, "--truth_config needs the dataset's ground truth");
+    sirvio::sim::SimOptions sim;
+    sirvio::ConfigFile::load(FLAGS_truth_config).read("sim", sim);
+    terrain = sirvio::sim::makeTerrain(sim.terrain);
+    renderer = std::make_unique<sirvio::sim::TerrainRenderer>(terrain, sim.render);
+    truth = std::make_unique<sirvio::sim::TrackTruth>(*renderer, sensors.camera.camera());
+    sirvio::csv::openOutput(errors_path, FLAGS_overwrite, errors_csv);
+    errors_csv << "#timestamp [ns],track_id,track_length,error [px]\n";
+  }
+
   sirvio::FeatureTracker tracker(options, sensors);
   sirvio::FrameInputs inputs(sensors, FLAGS_range_tolerance);
   sirvio::FrameTracksWriter writer((out / "tracks.csv").string(), FLAGS_overwrite);
@@ -116,6 +161,13 @@ int run() {
     frames_with_range += range.has_value();
 
     const auto& pixels = tracker.lastPixels();
+    if (truth) {
+      const Eigen::Isometry3d T_WC =
+          truePose(reader.groundTruth(), image.t, FLAGS_dataset) * sensors.camera.T_IC;
+      for (const auto& e : truth->observe(tracks, pixels, T_WC))
+        errors_csv << sirvio::toNanoseconds(e.t) << ',' << e.track_id << ',' << e.track_length
+                   << ',' << sirvio::csv::formatDouble(e.pixels) << '\n';
+    }
     for (size_t i = 0; i < tracks.obs.size(); ++i) {
       Trail& trail = trails[tracks.obs[i].track_id];
       trail.is_range_feature = tracks.obs[i].is_range_feature;
@@ -172,6 +224,14 @@ int run() {
   for (const auto& s : tracker.scores()) triggered += s.triggered;
   std::printf("range features %zu (selector fired %zu times)\n", tracker.rangeFeatures().size(),
               triggered);
+  if (truth) {
+    sirvio::csv::closeOutput(errors_path, errors_csv);
+    const auto s = truth->summary();
+    std::printf("track error vs truth: %zu tracks, %zu observations, median %.3f px, "
+                "95%% %.3f px, max %.2f px; %zu observations (%zu tracks) over 3 px\n",
+                s.tracks, s.observations, s.median, s.p95, s.max, s.observations_over_3px,
+                s.tracks_over_3px);
+  }
   std::printf("wrote %s\n", out.string().c_str());
   return 0;
 }
@@ -181,7 +241,8 @@ int run() {
 int main(int argc, char** argv) {
   sirvio::apps::FlagSpellings flags(argc, argv);
   gflags::SetUsageMessage(
-      "sirvio_track --dataset DIR --out DIR [--config FILE] [--overwrite] [--draw_every K]");
+      "sirvio_track --dataset DIR --out DIR [--config FILE] [--overwrite] [--draw_every K] "
+      "[--truth_config SIM_CONFIG]");
   gflags::ParseCommandLineFlags(flags.argc(), flags.argv(), true);
   if (*flags.argc() != 1) {
     std::fprintf(stderr, "usage: %s\n", gflags::ProgramUsage());
