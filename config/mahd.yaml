@@ -36,7 +36,7 @@ sensors:
     sigma: 1
     min_range: 10
     max_range: 14000
-    rate_hz: 10
+    rate_hz: 0             # Hz; 0: one reading per camera image
     T_CL: [1, 0, 0, 0,
            0, 1, 0, 0,
            0, 0, 1, 0,

@@ -301,6 +301,14 @@ struct DatasetWriter::Impl {
 
 namespace {
 
+// A dataset's lrf0/sensor.yaml states the rate the readings have, never "0: the camera's".
+LrfOptions lrfAsWritten(const SensorOptions& sensors) {
+  LrfOptions lrf = sensors.lrf;
+  lrf.rate_hz = sensors.lrfRateHz();
+  return lrf;
+}
+
+
 void writeText(const fs::path& path, const std::string& text) {
   std::ofstream out(path);
   out << text;
@@ -378,7 +386,7 @@ void DatasetWriter::addRange(const RangeSample& s) {
     const fs::path lrf0 = d.mav0 / "lrf0";
     fs::create_directories(lrf0);
     writeText(lrf0 / "sensor.yaml",
-              lrfYaml(d.sensors.lrf, d.sensors.camera.T_IC * d.sensors.lrf.T_CL));
+              lrfYaml(lrfAsWritten(d.sensors), d.sensors.camera.T_IC * d.sensors.lrf.T_CL));
     d.open(d.lrf, lrf0 / "data.csv", kLrfHeader);
   }
   if (!(std::isfinite(s.range) && s.range > 0.0))

@@ -63,7 +63,7 @@ struct LrfOptions {
   double sigma = 1.0;  // m
   double min_range = 10.0;
   double max_range = 14000.0;
-  double rate_hz = 10.0;
+  double rate_hz = 0.0;  // 0: one reading per camera image (SensorOptions::lrfRateHz)
   Eigen::Isometry3d T_CL = Eigen::Isometry3d::Identity();  // LRF frame into camera frame
 
   template <class V>
@@ -71,7 +71,7 @@ struct LrfOptions {
     v.field("sigma", sigma, "range noise, m", Check::positive());
     v.field("min_range", min_range, "m", Check::nonNegative());
     v.field("max_range", max_range, "m", Check::positive());
-    v.field("rate_hz", rate_hz, "range rate", Check::positive());
+    v.field("rate_hz", rate_hz, "range rate, Hz (0: the camera rate)", Check::nonNegative());
     v.field("T_CL", T_CL, "LRF into camera, row-major 4x4; the beam is the LRF z axis");
   }
 };
@@ -89,6 +89,9 @@ struct SensorOptions {
     v.section("lrf", lrf);
     v.field("gravity_W", gravity_W, "m/s^2 in the world frame (Mars: 0 0 -3.721)");
   }
+
+  // The LRF's reading rate: its own, or the camera's when it has none.
+  double lrfRateHz() const { return lrf.rate_hz > 0.0 ? lrf.rate_hz : camera.rate_hz; }
 
   // Checks between fields (min_range < max_range); throws Error naming `source`.
   void validate(const std::string& source) const;

@@ -44,7 +44,7 @@ void SimulationStream::init(uint64_t seed) {
     return static_cast<size_t>(n);
   };
   imu_count_ = count(sensors_.imu.rate_hz);
-  lrf_count_ = count(sensors_.lrf.rate_hz);
+  lrf_count_ = count(sensors_.lrfRateHz());
   frame_count_ = count(sensors_.camera.rate_hz);
 
   const NoiseOptions& n = options_.noise;
@@ -77,7 +77,7 @@ bool SimulationStream::next(SimEvent* event) {
   const ConstantVelocityTrajectory& traj = trajectory_.trajectory;
   for (;;) {
     const int64_t imu_ns = imu_k_ < imu_count_ ? tickNs(imu_k_, sensors_.imu.rate_hz) : kNone;
-    const int64_t lrf_ns = lrf_k_ < lrf_count_ ? tickNs(lrf_k_, sensors_.lrf.rate_hz) : kNone;
+    const int64_t lrf_ns = lrf_k_ < lrf_count_ ? tickNs(lrf_k_, sensors_.lrfRateHz()) : kNone;
     const int64_t cam_ns =
         frame_k_ < frame_count_ ? tickNs(frame_k_, sensors_.camera.rate_hz) : kNone;
     const int64_t now = std::min({imu_ns, lrf_ns, cam_ns});

@@ -138,6 +138,26 @@ TEST(SimulationStream, LrfRateIsIndependentOfTheCameraRate) {
   EXPECT_EQ(with_range, 5u);
 }
 
+TEST(SimulationStream, LrfFollowsTheCameraRateByDefault) {
+  // sensors.lrf.rate_hz = 0 (the default): one reading per image, at any camera rate.
+  SensorOptions sensors;
+  sensors.camera.rate_hz = 20.0;
+  ASSERT_EQ(sensors.lrf.rate_hz, 0.0);
+  SimulationStream stream(shortDescent(2.0), sensors, 7, flat());
+  size_t ranges = 0, frames = 0, with_range = 0;
+  SimEvent e;
+  while (stream.next(&e)) {
+    ranges += e.kind == SimEvent::Kind::kRange;
+    if (e.kind == SimEvent::Kind::kTracks) {
+      ++frames;
+      with_range += e.tracks.range.has_value();
+    }
+  }
+  EXPECT_EQ(frames, 41u);
+  EXPECT_EQ(ranges, frames);
+  EXPECT_EQ(with_range, frames);
+}
+
 TEST(SimulationStream, NoiseFreeImuReproducesTheGroundTruthOver200Seconds) {
   // The paper's horizontal scale test: 200 s at 50 m/s, 12 km above flat ground.
   SensorOptions sensors;
