@@ -4,8 +4,10 @@ BENCH_DIR    ?= build-bench
 SANITIZE_DIR ?= build-sanitize
 JOBS         ?= $(shell nproc)
 CMAKE_FLAGS  ?=
+DEMO_DIR     ?= $(BUILD_DIR)/demo
+DEMO_THREADS ?= $(JOBS)
 
-.PHONY: all deps build test bench sanitize clean
+.PHONY: all deps build test demo bench sanitize clean
 
 all: build
 
@@ -20,6 +22,19 @@ build: deps $(BUILD_DIR)/CMakeCache.txt
 
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+# The main job until the back-ends land: render the fixed 12000 m -> 200 m canyon descent,
+# run the front-end on it and measure its tracks against the truth, and tile a contact sheet.
+# DEMO_DIR is build output: every run rewrites it.
+demo: build
+	$(BUILD_DIR)/apps/sirvio_sim --config config/canyon_descent.yaml --seed 7 \
+	    --out $(DEMO_DIR)/descent --threads $(DEMO_THREADS) --overwrite
+	$(BUILD_DIR)/apps/sirvio_track --dataset $(DEMO_DIR)/descent --out $(DEMO_DIR)/tracks \
+	    --config config/mahd.yaml --truth_config config/canyon_descent.yaml --draw_every 100 \
+	    --overwrite
+	/usr/bin/python3 scripts/contact_sheet.py --dataset $(DEMO_DIR)/descent \
+	    --out $(DEMO_DIR)/contact_sheet.png --overwrite
+	@echo "demo: dataset $(DEMO_DIR)/descent, tracks $(DEMO_DIR)/tracks, sheet $(DEMO_DIR)/contact_sheet.png"
 
 # Benchmarks measure the library as a user gets it: Release without assertions.
 bench: deps
