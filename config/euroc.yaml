@@ -46,5 +46,7 @@ frontend:
   ransac_threshold_px: 0.3
   ransac_confidence: 0.99
   min_track_length: 10
+  drift_correction:
+    enabled: false              # measured on the MAHD descent only (docs/frontend.md), not on EuRoC
   selector:
     enabled: false

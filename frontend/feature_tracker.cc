@@ -27,7 +27,8 @@ FeatureTracker::FeatureTracker(const FrontendOptions& options, const SensorOptio
       detector_(options),
       klt_(options),
       rejector_(options, camera_),
-      selector_(options.selector) {
+      selector_(options.selector),
+      aligner_(options.drift_correction) {
   options_.validate();
 }
 
@@ -128,11 +129,13 @@ void FeatureTracker::trackExisting(const ImagePyramid& prev, const ImagePyramid&
 
   std::vector<Track> survivors;
   std::vector<Eigen::Vector2d> xy_prev, xy_curr;
+  std::vector<cv::Point2f> px_prev;
   survivors.reserve(tracks_.size());
   for (size_t i = 0; i < tracks_.size(); ++i) {
     if (!ok[i]) continue;
     Track t = tracks_[i];
     xy_prev.push_back(t.xy);
+    px_prev.push_back(t.px);
     t.px = to[i];
     t.xy = normalized(to[i]);
     ++t.length;
@@ -141,8 +144,41 @@ void FeatureTracker::trackExisting(const ImagePyramid& prev, const ImagePyramid&
   }
   const std::vector<bool> inlier = rejector_.inliers(xy_prev, xy_curr, R_prev_curr);
   tracks_.clear();
+  std::vector<cv::Point2f> inlier_prev;
   for (size_t i = 0; i < survivors.size(); ++i)
-    if (inlier[i]) tracks_.push_back(survivors[i]);
+    if (inlier[i]) {
+      tracks_.push_back(survivors[i]);
+      inlier_prev.push_back(px_prev[i]);
+    }
+  if (options_.drift_correction.enabled) correctDrift(curr.levels.front(), inlier_prev);
+}
+
+void FeatureTracker::correctDrift(const cv::Mat& image, const std::vector<cv::Point2f>& px_prev) {
+  // After RANSAC, so that the epipolar test sees KLT's frame-to-frame motion; the alignment
+  // then replaces the KLT position by the template centre (drift reset).
+  std::vector<cv::Point2f> px_curr(tracks_.size());
+  for (size_t i = 0; i < tracks_.size(); ++i) px_curr[i] = tracks_[i].px;
+  const double log_scale = std::log(imageScaleChange(px_prev, px_curr));
+  std::vector<Track> kept;
+  kept.reserve(tracks_.size());
+  for (auto& t : tracks_) {
+    t.tmpl.log_scale += log_scale;
+    ++t.tmpl.frames;
+    if (t.tmpl.patch.empty() || !aligner_.due(t.tmpl)) {
+      kept.push_back(std::move(t));
+      continue;
+    }
+    ++alignments_;
+    const AlignResult r = aligner_.align(image, t.px, &t.tmpl);
+    if (!r.ok) {
+      ++(r.retired ? scale_retirements_ : alignment_drops_);
+      continue;
+    }
+    t.px = r.px;
+    t.xy = normalized(r.px);
+    kept.push_back(std::move(t));
+  }
+  tracks_ = std::move(kept);
 }
 
 void FeatureTracker::createRangeFeature(size_t frame_index) {
@@ -175,7 +211,14 @@ void FeatureTracker::createRangeFeature(size_t frame_index) {
     const cv::Point2f d = other.px - px;
     if (d.x * d.x + d.y * d.y < min_sep * min_sep) return;
   }
-  Track t{next_id_++, px, normalized(px), static_cast<int>(buffer_.size()), true, record.range};
+  Track t{next_id_++, px, normalized(px), static_cast<int>(buffer_.size()), true, record.range, {}};
+  if (options_.drift_correction.enabled) {
+    // The template is the creation frame's patch; the frames since then count towards the
+    // next alignment.
+    const cv::Point2f px0(static_cast<float>(first.lrf_px->x()), static_cast<float>(first.lrf_px->y()));
+    t.tmpl = aligner_.capture(first.pyramid->levels.front(), px0);
+    t.tmpl.frames = static_cast<int>(buffer_.size()) - 1;
+  }
   record.track_id = t.id;
   tracks_.push_back(t);
   sample.created = true;
@@ -189,8 +232,10 @@ void FeatureTracker::detectNew(const cv::Mat& image) {
   for (const auto& t : tracks_) (t.is_range_feature ? ranged : ordinary).push_back(t.px);
   // Range features come on top of max_features: they never cost an ordinary slot.
   const int budget = options_.max_features - static_cast<int>(ordinary.size());
-  for (const auto& p : detector_.detect(image, ordinary, budget, ranged))
-    tracks_.push_back(Track{next_id_++, p, normalized(p), 1, false, 0.0});
+  for (const auto& p : detector_.detect(image, ordinary, budget, ranged)) {
+    tracks_.push_back(Track{next_id_++, p, normalized(p), 1, false, 0.0, {}});
+    if (options_.drift_correction.enabled) tracks_.back().tmpl = aligner_.capture(image, p);
+  }
 }
 
 FrameTracks matureTracks(const FrameTracks& frame, int min_track_length) {

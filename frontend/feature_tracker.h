@@ -18,12 +18,14 @@
 #include "frontend/outlier_rejector.h"
 #include "frontend/range_feature_selector.h"
 #include "frontend/score_series.h"
+#include "frontend/template_aligner.h"
 
 // The shared front-end: images (and the LRF reading at each) in, FrameTracks out.
 //
 // Per image: KLT-track the previous image's points (forward-backward checked, optionally
 // started from the IMU-rotation prediction), drop RANSAC outliers, score the LRF pixel,
 // create a range feature when the selector fires (N frames late, from buffered pyramids),
+// re-align tracks that are due to their detection patch (drift correction, TemplateAligner),
 // and refill the grid with FAST corners. The FrameTracks contract is in docs/frontend.md.
 namespace sirvio {
 
@@ -55,6 +57,12 @@ class FeatureTracker {
   const std::vector<ScoreSample>& scores() const { return scores_; }
   const std::vector<RangeFeatureRecord>& rangeFeatures() const { return range_features_; }
 
+  // Template alignments so far, the tracks they dropped (ECC failed, low correlation, too
+  // large a shift) and the tracks retired for their scale (drift correction).
+  size_t alignments() const { return alignments_; }
+  size_t alignmentDrops() const { return alignment_drops_; }
+  size_t scaleRetirements() const { return scale_retirements_; }
+
   const FrontendOptions& options() const { return options_; }
   const PinholeCamera& camera() const { return camera_; }
   const LrfBeam& beam() const { return beam_; }
@@ -67,6 +75,7 @@ class FeatureTracker {
     int length;
     bool is_range_feature;
     double range;
+    TrackTemplate tmpl;  // empty patch when drift correction is off
   };
   struct BufferedFrame {
     double t;
@@ -78,6 +87,7 @@ class FeatureTracker {
   void checkInput(const ImageFrame& frame, const std::optional<RangeSample>& range) const;
   void trackExisting(const ImagePyramid& prev, const ImagePyramid& curr,
                      const std::optional<Eigen::Quaterniond>& R_prev_curr);
+  void correctDrift(const cv::Mat& image, const std::vector<cv::Point2f>& px_prev);
   void createRangeFeature(size_t frame_index);
   void detectNew(const cv::Mat& image);
   Eigen::Vector2d normalized(const cv::Point2f& px) const;
@@ -89,6 +99,7 @@ class FeatureTracker {
   KltTracker klt_;
   OutlierRejector rejector_;
   RangeFeatureSelector selector_;
+  TemplateAligner aligner_;
 
   std::deque<BufferedFrame> buffer_;  // the last lookahead + 1 images
   std::vector<Track> tracks_;
@@ -96,6 +107,7 @@ class FeatureTracker {
   std::vector<ScoreSample> scores_;
   std::vector<RangeFeatureRecord> range_features_;
   std::vector<Eigen::Vector2d> last_pixels_;
+  size_t alignments_ = 0, alignment_drops_ = 0, scale_retirements_ = 0;
 };
 
 // The observations a back-end may use now: those tracked for at least min_track_length frames

@@ -33,6 +33,50 @@ struct SelectorOptions {
   }
 };
 
+// Template re-alignment against KLT drift under zoom (frontend/template_aligner.h; ECC,
+// Evangelidis & Psarakis 2008).
+struct DriftCorrectionOptions {
+  bool enabled = true;
+  int patch_size = 31;        // template side, pixels (odd)
+  int every_frames = 10;      // align a track at least this often
+  double scale_step = 1.02;   // ... and whenever the image scale changed this much since
+  double min_correlation = 0.8;  // ECC correlation below this drops the track
+  double max_shift_px = 1.5;  // an alignment moving the track further drops it
+  double max_scale = 1.75;    // a track whose warp scale since detection exceeds this retires
+  int margin_px = 6;          // search margin of the ECC region around the template footprint
+  int max_iterations = 30;
+  double epsilon = 1e-4;      // ECC stops when the correlation changes less than this
+  int gauss_filter_size = 5;  // ECC's Gaussian pre-smoothing (odd)
+
+  template <class V>
+  void visit(V& v) {
+    v.field("enabled", enabled, "re-align each track to its detection patch with affine ECC");
+    v.field("patch_size", patch_size, "template side, pixels (odd)", Check::between(7, 101));
+    v.field("every_frames", every_frames, "align a track at least every this many images",
+            Check::atLeast(1));
+    v.field("scale_step", scale_step,
+            "also align a track once the image scale changed by this factor since its last "
+            "alignment (from the least-squares similarity of the tracks between images)",
+            Check::atLeast(1.0));
+    v.field("min_correlation", min_correlation,
+            "ECC correlation below this drops the track: it no longer looks like its template",
+            Check::between(-1.0, 1.0));
+    v.field("max_shift_px", max_shift_px,
+            "an alignment moving a track further than this from KLT drops it", Check::positive());
+    v.field("max_scale", max_scale,
+            "a track whose aligned warp has grown by more than this factor since detection "
+            "(sqrt of its determinant) is retired: template matching loses accuracy there",
+            Check::atLeast(1.0));
+    v.field("margin_px", margin_px, "search margin around the template footprint, pixels",
+            Check::between(1, 64));
+    v.field("max_iterations", max_iterations, "ECC iterations", Check::atLeast(1));
+    v.field("epsilon", epsilon, "ECC stops when the correlation changes less than this",
+            Check::positive());
+    v.field("gauss_filter_size", gauss_filter_size, "ECC pre-smoothing kernel (odd, 1 = none)",
+            Check::between(1, 15));
+  }
+};
+
 struct FrontendOptions {
   int fast_threshold = 20;  // xVIO default
   int grid_rows = 4;
@@ -50,6 +94,7 @@ struct FrontendOptions {
   uint64_t ransac_seed = 1;
   int min_track_length = 10;
   SelectorOptions selector;
+  DriftCorrectionOptions drift_correction;
 
   template <class V>
   void visit(V& v) {
@@ -76,9 +121,10 @@ struct FrontendOptions {
     v.field("min_track_length", min_track_length,
             "frames a track needs before it is offered to a back-end", Check::atLeast(1));
     v.section("selector", selector);
+    v.section("drift_correction", drift_correction);
   }
 
-  // Checks the constraints a Check cannot express (odd windows); throws Error naming source.
+  // Checks the constraints a Check cannot express (odd windows and patches); throws Error naming source.
   void validate(const std::string& source = "frontend options") const;
 };
 
