@@ -14,6 +14,7 @@
 #include "core/dataset.h"
 #include "frontend/feature_tracker.h"
 #include "frontend/min_eigen_score.h"
+#include "frontend/template_aligner.h"
 #include "test/frontend/synthetic_images.h"
 
 namespace {
@@ -73,10 +74,13 @@ size_t pingPong(size_t k, size_t n) {
   return i < n ? i : period - i;
 }
 
+// Argument: drift correction (template alignment) on (1) or off (0).
 void BM_FeatureTrackerTrack(benchmark::State& state) {
   cv::setNumThreads(1);
   const Frames& f = frames();
-  sirvio::FeatureTracker tracker(benchOptions(), f.sensors);
+  auto options = benchOptions();
+  options.drift_correction.enabled = state.range(0) != 0;
+  sirvio::FeatureTracker tracker(options, f.sensors);
   size_t k = 0, observations = 0;
   double t = 0.0;
   // Warm up: the first image only detects.
@@ -93,9 +97,10 @@ void BM_FeatureTrackerTrack(benchmark::State& state) {
   }
   state.counters["tracks"] = benchmark::Counter(static_cast<double>(observations) / k);
   state.counters["range_features"] = static_cast<double>(tracker.rangeFeatures().size());
+  state.counters["alignments"] = benchmark::Counter(static_cast<double>(tracker.alignments()) / k);
   state.SetLabel(f.from_dataset ? "dataset images" : "synthetic images");
 }
-BENCHMARK(BM_FeatureTrackerTrack)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_FeatureTrackerTrack)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 void BM_BuildPyramid(benchmark::State& state) {
   cv::setNumThreads(1);
@@ -120,6 +125,34 @@ void BM_Klt150(benchmark::State& state) {
   state.counters["points"] = static_cast<double>(pts.size());
 }
 BENCHMARK(BM_Klt150)->Unit(benchmark::kMillisecond);
+
+// One affine ECC alignment of a 150-corner set's templates between two images.
+void BM_TemplateAlign150(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const auto o = benchOptions();
+  sirvio::TemplateAligner aligner(o.drift_correction);
+  sirvio::KltTracker klt(o);
+  sirvio::GridFastDetector detector(o);
+  const cv::Mat& a = frames().images[0];
+  const cv::Mat& b = frames().images[1];
+  const auto pts = detector.detect(a, {}, 150);
+  std::vector<cv::Point2f> to;
+  std::vector<bool> ok;
+  klt.track(klt.buildPyramid(a), klt.buildPyramid(b), pts, &to, &ok);
+  std::vector<sirvio::TrackTemplate> templates;
+  for (const auto& p : pts) templates.push_back(aligner.capture(a, p));
+  size_t aligned = 0;
+  for (auto _ : state) {
+    for (size_t i = 0; i < pts.size(); ++i) {
+      sirvio::TrackTemplate t = templates[i];
+      aligned += ok[i] && aligner.align(b, to[i], &t).ok;
+    }
+  }
+  state.counters["points"] = static_cast<double>(pts.size());
+  state.counters["aligned"] = benchmark::Counter(static_cast<double>(aligned),
+                                                 benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_TemplateAlign150)->Unit(benchmark::kMillisecond);
 
 void BM_GridFastFullRefill(benchmark::State& state) {
   cv::setNumThreads(1);

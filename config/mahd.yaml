@@ -105,15 +105,16 @@ frontend:
   min_track_length: 10          # frames before a track is offered to a back-end
   drift_correction:             # re-align tracks to their detection patch (affine ECC), docs/frontend.md
     enabled: true
-    patch_size: 31              # template side, px
-    every_frames: 10            # align a track at least this often
+    patch_size: 21              # template side, px (the KLT window)
+    every_frames: 20            # align a track at least this often
     scale_step: 1.02            # ... and when the image scale changed this much since its last alignment
+    max_per_frame: 15           # alignments per image at most, the most overdue first
     min_correlation: 0.8        # ECC correlation below this drops the track
     max_shift_px: 1.5           # an alignment moving a track further than this drops it
     max_scale: 1.75             # a track grown by more than this since detection retires
     margin_px: 6
     max_iterations: 30
-    epsilon: 0.0001
+    epsilon: 0.001
     gauss_filter_size: 5
   selector:
     window: 9                   # 9x9 window of G around the LRF pixel (paper, Fig. 7)

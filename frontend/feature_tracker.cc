@@ -1,9 +1,11 @@
 #include "frontend/feature_tracker.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "core/error.h"
 #include "frontend/min_eigen_score.h"
@@ -159,25 +161,40 @@ void FeatureTracker::correctDrift(const cv::Mat& image, const std::vector<cv::Po
   std::vector<cv::Point2f> px_curr(tracks_.size());
   for (size_t i = 0; i < tracks_.size(); ++i) px_curr[i] = tracks_[i].px;
   const double log_scale = std::log(imageScaleChange(px_prev, px_curr));
-  std::vector<Track> kept;
-  kept.reserve(tracks_.size());
-  for (auto& t : tracks_) {
-    t.tmpl.log_scale += log_scale;
-    ++t.tmpl.frames;
-    if (t.tmpl.patch.empty() || !aligner_.due(t.tmpl)) {
-      kept.push_back(std::move(t));
-      continue;
-    }
+  std::vector<std::pair<double, size_t>> due;
+  for (size_t i = 0; i < tracks_.size(); ++i) {
+    TrackTemplate& tmpl = tracks_[i].tmpl;
+    tmpl.log_scale += log_scale;
+    ++tmpl.frames;
+    if (tmpl.patch.empty()) continue;
+    const double u = aligner_.urgency(tmpl);
+    if (u >= 1.0) due.emplace_back(u, i);
+  }
+  // A bounded number per image, the most overdue first: the others keep KLT's position and
+  // wait, their drift still small (it grows with the scale change since the last alignment).
+  const size_t budget = static_cast<size_t>(options_.drift_correction.max_per_frame);
+  if (due.size() > budget) {
+    std::nth_element(due.begin(), due.begin() + budget, due.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    due.resize(budget);
+  }
+  std::vector<bool> dropped(tracks_.size(), false);
+  for (const auto& [u, i] : due) {
+    Track& t = tracks_[i];
     ++alignments_;
     const AlignResult r = aligner_.align(image, t.px, &t.tmpl);
     if (!r.ok) {
       ++(r.retired ? scale_retirements_ : alignment_drops_);
+      dropped[i] = true;
       continue;
     }
     t.px = r.px;
     t.xy = normalized(r.px);
-    kept.push_back(std::move(t));
   }
+  std::vector<Track> kept;
+  kept.reserve(tracks_.size());
+  for (size_t i = 0; i < tracks_.size(); ++i)
+    if (!dropped[i]) kept.push_back(std::move(tracks_[i]));
   tracks_ = std::move(kept);
 }
 

@@ -37,15 +37,16 @@ struct SelectorOptions {
 // Evangelidis & Psarakis 2008).
 struct DriftCorrectionOptions {
   bool enabled = true;
-  int patch_size = 31;        // template side, pixels (odd)
-  int every_frames = 10;      // align a track at least this often
+  int patch_size = 21;        // template side, pixels (odd): the KLT window
+  int every_frames = 20;      // align a track at least this often
   double scale_step = 1.02;   // ... and whenever the image scale changed this much since
+  int max_per_frame = 15;     // alignments per image at most, the most overdue first
   double min_correlation = 0.8;  // ECC correlation below this drops the track
   double max_shift_px = 1.5;  // an alignment moving the track further drops it
   double max_scale = 1.75;    // a track whose warp scale since detection exceeds this retires
   int margin_px = 6;          // search margin of the ECC region around the template footprint
   int max_iterations = 30;
-  double epsilon = 1e-4;      // ECC stops when the correlation changes less than this
+  double epsilon = 1e-3;      // ECC stops when the correlation changes less than this
   int gauss_filter_size = 5;  // ECC's Gaussian pre-smoothing (odd)
 
   template <class V>
@@ -58,6 +59,10 @@ struct DriftCorrectionOptions {
             "also align a track once the image scale changed by this factor since its last "
             "alignment (from the least-squares similarity of the tracks between images)",
             Check::atLeast(1.0));
+    v.field("max_per_frame", max_per_frame,
+            "alignments per image at most (bounds the cost); the most overdue tracks go first, "
+            "the others wait",
+            Check::atLeast(1));
     v.field("min_correlation", min_correlation,
             "ECC correlation below this drops the track: it no longer looks like its template",
             Check::between(-1.0, 1.0));

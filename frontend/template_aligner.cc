@@ -21,9 +21,11 @@ TrackTemplate TemplateAligner::capture(const cv::Mat& image, const cv::Point2f& 
   return t;
 }
 
-bool TemplateAligner::due(const TrackTemplate& t) const {
-  return t.frames >= options_.every_frames ||
-         std::abs(t.log_scale) >= std::log(options_.scale_step);
+double TemplateAligner::urgency(const TrackTemplate& t) const {
+  const double by_frames = static_cast<double>(t.frames) / options_.every_frames;
+  const double step = std::log(options_.scale_step);
+  const double by_scale = step > 0.0 ? std::abs(t.log_scale) / step : 0.0;
+  return std::max(by_frames, by_scale);
 }
 
 AlignResult TemplateAligner::align(const cv::Mat& image, const cv::Point2f& px,

@@ -38,9 +38,9 @@ class TemplateAligner {
   // that puts the template centre on px.
   TrackTemplate capture(const cv::Mat& image, const cv::Point2f& px) const;
 
-  // True when the track is due for alignment: every_frames images, or a scale change of
-  // scale_step, since the last one.
-  bool due(const TrackTemplate& t) const;
+  // How overdue the track's alignment is: the larger of frames / every_frames and
+  // |log scale change| / log scale_step since the last one. Due at 1 or more.
+  double urgency(const TrackTemplate& t) const;
 
   // Aligns the template to image around the KLT position px: starts from the last warp
   // moved so that its centre sits on px, on a small region of interest around it. Fails
