@@ -47,7 +47,7 @@ struct DriftCorrectionOptions {
   int margin_px = 6;          // search margin of the ECC region around the template footprint
   int max_iterations = 30;
   double epsilon = 1e-3;      // ECC stops when the correlation changes less than this
-  int gauss_filter_size = 5;  // ECC's Gaussian pre-smoothing (odd)
+  int gauss_filter_size = 5;  // Gaussian pre-smoothing of template and image (odd)
 
   template <class V>
   void visit(V& v) {
@@ -77,7 +77,7 @@ struct DriftCorrectionOptions {
     v.field("max_iterations", max_iterations, "ECC iterations", Check::atLeast(1));
     v.field("epsilon", epsilon, "ECC stops when the correlation changes less than this",
             Check::positive());
-    v.field("gauss_filter_size", gauss_filter_size, "ECC pre-smoothing kernel (odd, 1 = none)",
+    v.field("gauss_filter_size", gauss_filter_size, "Gaussian pre-smoothing of template and image before ECC (odd, 1 = none)",
             Check::between(1, 15));
   }
 };

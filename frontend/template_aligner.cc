@@ -12,10 +12,21 @@ TemplateAligner::TemplateAligner(const DriftCorrectionOptions& options)
       criteria_(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, options.max_iterations,
                 options.epsilon) {}
 
+void TemplateAligner::smooth(cv::Mat* image) const {
+  const int k = options_.gauss_filter_size;
+  if (k > 1) cv::GaussianBlur(*image, *image, cv::Size(k, k), 0.0, 0.0, cv::BORDER_REPLICATE);
+}
+
 TrackTemplate TemplateAligner::capture(const cv::Mat& image, const cv::Point2f& px) const {
   TrackTemplate t;
-  const int n = options_.patch_size;
-  cv::getRectSubPix(image, cv::Size(n, n), px, t.patch, CV_32F);
+  const int n = options_.patch_size, r = options_.gauss_filter_size / 2;
+  // Smoothed here, with the real neighbours, not inside ECC: ECC would blur the small
+  // template against its own reflected border while the image is blurred with its true
+  // surroundings, and that mismatch alone moves the aligned centre by a tenth of a pixel.
+  cv::Mat wide;
+  cv::getRectSubPix(image, cv::Size(n + 2 * r, n + 2 * r), px, wide, CV_32F);
+  smooth(&wide);
+  t.patch = wide(cv::Rect(r, r, n, n)).clone();
   const float c = 0.5f * static_cast<float>(n - 1);
   t.warp = cv::Matx23f(1, 0, px.x - c, 0, 1, px.y - c);
   return t;
@@ -49,16 +60,20 @@ AlignResult TemplateAligner::align(const cv::Mat& image, const cv::Point2f& px,
   const float m = static_cast<float>(options_.margin_px);
   const cv::Rect box(cv::Point(static_cast<int>(std::floor(x0 - m)), static_cast<int>(std::floor(y0 - m))),
                      cv::Point(static_cast<int>(std::ceil(x1 + m)) + 1, static_cast<int>(std::ceil(y1 + m)) + 1));
-  const cv::Rect roi = box & cv::Rect(0, 0, image.cols, image.rows);
-  if (roi.width < options_.patch_size / 2 || roi.height < options_.patch_size / 2) return r;
+  // A footprint that leaves the image would be matched on part of the template only, and
+  // near the edge the smoothing has no true neighbours: such a track is dropped.
+  const cv::Rect roi = box;
+  if ((roi & cv::Rect(0, 0, image.cols, image.rows)) != roi) return r;
+  // The margin keeps the ROI's own (replicated) border outside the footprint ECC samples.
   cv::Mat input;
   image(roi).convertTo(input, CV_32F);
+  smooth(&input);
   cv::Mat warp(w);
   warp.at<float>(0, 2) -= static_cast<float>(roi.x);
   warp.at<float>(1, 2) -= static_cast<float>(roi.y);
   try {
     r.correlation = cv::findTransformECC(t->patch, input, warp, cv::MOTION_AFFINE, criteria_,
-                                         cv::noArray(), options_.gauss_filter_size);
+                                         cv::noArray(), 1);
   } catch (const cv::Exception&) {
     return r;  // ECC diverged (correlation turned negative) or met a singular system
   }

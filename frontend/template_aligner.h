@@ -44,8 +44,8 @@ class TemplateAligner {
 
   // Aligns the template to image around the KLT position px: starts from the last warp
   // moved so that its centre sits on px, on a small region of interest around it. Fails
-  // (ok = false) when ECC does not converge, the correlation is below min_correlation or
-  // the centre moves more than max_shift_px from px, and retires the track (ok = false,
+  // (ok = false) when the footprint plus margin_px leaves the image, ECC does not converge,
+  // the correlation is below min_correlation or the centre moves more than max_shift_px, and retires the track (ok = false,
   // retired = true) when the warp's scale exceeds max_scale; on success updates t (warp,
   // and the counters reset).
   AlignResult align(const cv::Mat& image, const cv::Point2f& px, TrackTemplate* t) const;
@@ -53,6 +53,8 @@ class TemplateAligner {
   const DriftCorrectionOptions& options() const { return options_; }
 
  private:
+  void smooth(cv::Mat* image) const;  // the Gaussian pre-smoothing, in place
+
   DriftCorrectionOptions options_;
   cv::TermCriteria criteria_;
 };
