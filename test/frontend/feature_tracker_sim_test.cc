@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <vector>
 
@@ -132,6 +133,9 @@ TEST(FeatureTrackerSim, TracksFollowTheTrueProjectionOfTheirTerrainPoint) {
   }
   ASSERT_GT(err.size(), 1000u);
   std::nth_element(err.begin(), err.begin() + err.size() / 2, err.end());
+  std::printf("sim slice: %zu tracks with a terrain point, %zu later observations, median %.3f px, "
+              "worst off a depth jump %.2f px, %zu observations over 3 px, %zu depth-jump tracks\n",
+              truth.size(), err.size(), err[err.size() / 2], worst_surface, beyond_3px, edge_tracks);
   EXPECT_LT(err[err.size() / 2], 0.3);
   // A corner on one surface never drifts 3 px without RANSAC or the forward-backward check
   // removing it. A corner formed by an occlusion boundary slides along its epipolar line,
