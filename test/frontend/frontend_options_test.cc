@@ -48,6 +48,28 @@ TEST(FrontendOptions, BadValuesAreErrors) {
   FrontendOptions even;
   even.selector.window = 10;
   EXPECT_THROW(even.validate(), Error);
+  EXPECT_THROW(
+      ConfigFile::fromString("frontend: {drift_correction: {scale_step: 0.9}}").read("frontend", o),
+      Error);
+  EXPECT_THROW(ConfigFile::fromString("frontend: {drift_correction: {min_correlation: 1.5}}")
+                   .read("frontend", o),
+               Error);
+  FrontendOptions even_patch;
+  even_patch.drift_correction.patch_size = 20;
+  EXPECT_THROW(even_patch.validate(), Error);
+  FrontendOptions even_blur;
+  even_blur.drift_correction.gauss_filter_size = 4;
+  EXPECT_THROW(even_blur.validate(), Error);
+}
+
+TEST(FrontendOptions, ShippedDriftCorrectionSettings) {
+  FrontendOptions mahd, euroc;
+  ConfigFile::load(std::string(SIRVIO_SOURCE_DIR) + "/config/mahd.yaml").read("frontend", mahd);
+  ConfigFile::load(std::string(SIRVIO_SOURCE_DIR) + "/config/euroc.yaml").read("frontend", euroc);
+  EXPECT_TRUE(mahd.drift_correction.enabled);
+  EXPECT_EQ(mahd.drift_correction.patch_size, FrontendOptions{}.drift_correction.patch_size);
+  EXPECT_DOUBLE_EQ(mahd.drift_correction.max_scale, FrontendOptions{}.drift_correction.max_scale);
+  EXPECT_FALSE(euroc.drift_correction.enabled);  // not measured on EuRoC
 }
 
 }  // namespace
