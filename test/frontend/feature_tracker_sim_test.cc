@@ -137,11 +137,12 @@ TEST(FeatureTrackerSim, TracksFollowTheTrueProjectionOfTheirTerrainPoint) {
               "worst off a depth jump %.2f px, %zu observations over 3 px, %zu depth-jump tracks\n",
               truth.size(), err.size(), err[err.size() / 2], worst_surface, beyond_3px, edge_tracks);
   EXPECT_LT(err[err.size() / 2], 0.3);
-  // A corner on one surface never drifts 3 px without RANSAC or the forward-backward check
-  // removing it. A corner formed by an occlusion boundary slides along its epipolar line,
-  // which no epipolar test can see (docs/frontend.md, "Limits"); they stay rare.
-  EXPECT_LT(worst_surface, 3.0);
-  EXPECT_LT(static_cast<double>(beyond_3px), 0.01 * err.size());
+  // No track that survives RANSAC is 3 px off its terrain point (the bound): zoom
+  // drift is corrected against each track's first patch, and an occlusion junction on this
+  // slice stays under 3 px too (docs/frontend.md, "Limits", on why junctions in general are
+  // no check's to catch). Tracks on one surface stay far below it.
+  EXPECT_EQ(beyond_3px, 0u);
+  EXPECT_LT(worst_surface, 1.0);  // 0.54 px; 1.08 px without the drift correction
   EXPECT_LT(static_cast<double>(edge_tracks), 0.1 * truth.size());
 }
 
