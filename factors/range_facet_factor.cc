@@ -136,7 +136,7 @@ RangeFacetCostFunction::RangeFacetCostFunction(double range_meas, double sigma,
       options_(options) {
   assert(sigma > 0.0);
   assert(num_poses_ >= 1 && num_poses_ <= 4);
-  for (int b : anchor_block_) assert(b >= 0 && b < num_poses_);
+  for ([[maybe_unused]] int b : anchor_block_) assert(b >= 0 && b < num_poses_);
   set_num_residuals(1);
   std::vector<int32_t>* sizes = mutable_parameter_block_sizes();
   sizes->assign(num_poses_, kPoseAmbientSize);
