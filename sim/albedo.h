@@ -14,7 +14,8 @@ namespace sirvio::sim {
 // (200 m). Layers, multiplied:
 //  - dust and bedrock patches: a thresholded fBm, whose fractal outline gives sharp edges at
 //    every scale;
-//  - rocks (cells from min_feature_m / 0.1 = 3 m to 64 m): bright sunlit disks with their shadows cast away from the sun;
+//  - rocks (cells from min_feature_m / 0.1 = 3 m to 64 m): bright sunlit disks with their
+//    shadows cast away from the sun;
 //  - craterlets (4 m – 4 km cells): bowls lit on the far wall, bright rims on the sun side;
 //  - aeolian ripples in patches.
 // Rocks and craterlets give FAST corners at every altitude; plain value noise does not.
