@@ -8,21 +8,9 @@
 // identical across runs, threads and call order.
 namespace sirvio::sim::noise {
 
-inline uint32_t hash(int32_t x, int32_t y, uint32_t seed) {
-  // A 32-bit avalanche mix (lowbias32 finalizer) of the three inputs.
-  uint32_t h = static_cast<uint32_t>(x) * 0x8da6b343u ^ static_cast<uint32_t>(y) * 0xd8163841u ^
-               seed * 0xcb1ab31fu;
-  h ^= h >> 16;
-  h *= 0x7feb352du;
-  h ^= h >> 15;
-  h *= 0x846ca68bu;
-  h ^= h >> 16;
-  return h;
-}
-
-// hash() lane by lane on GCC vector types (U: unsigned, I: signed 32-bit lanes of one
-// width): hash(x, y, s) = hashMix(x kHashX ^ y kHashY ^ s kHashSeed), products mod 2^32, so
-// neighbouring cells share their products ((x + 1) kHashX = x kHashX + kHashX).
+// A 32-bit avalanche mix (lowbias32 finalizer) of x kHashX ^ y kHashY ^ seed kHashSeed,
+// products mod 2^32, so neighbouring cells share their products
+// ((x + 1) kHashX = x kHashX + kHashX). U is uint32_t or a GCC vector of them (hashLanes).
 constexpr uint32_t kHashX = 0x8da6b343u, kHashY = 0xd8163841u, kHashSeed = 0xcb1ab31fu;
 template <class U>
 inline U hashMix(const U& input) {
@@ -34,6 +22,13 @@ inline U hashMix(const U& input) {
   h ^= h >> 16;
   return h;
 }
+
+inline uint32_t hash(int32_t x, int32_t y, uint32_t seed) {
+  return hashMix(static_cast<uint32_t>(x) * kHashX ^ static_cast<uint32_t>(y) * kHashY ^
+                 seed * kHashSeed);
+}
+
+// hash() lane by lane on GCC vector types (U: unsigned, I: signed 32-bit lanes of one width).
 template <class U, class I>
 inline U hashLanes(const I& x, const I& y, uint32_t seed) {
   return hashMix((U)x * kHashX ^ (U)y * kHashY ^ seed * kHashSeed);

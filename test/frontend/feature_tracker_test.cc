@@ -13,12 +13,9 @@
 namespace sirvio {
 namespace {
 
-constexpr int kW = 640, kH = 480;
+using test::apply;
 
-cv::Point2d apply(const cv::Matx33d& H, const cv::Point2d& p) {
-  const cv::Vec3d q = H * cv::Vec3d(p.x, p.y, 1.0);
-  return {q[0] / q[2], q[1] / q[2]};
-}
+constexpr int kW = 640, kH = 480;
 
 // A drifting, slowly zooming and turning view of a texture: frame k shows it through H_k.
 struct Sequence {

@@ -11,6 +11,9 @@
 namespace sirvio {
 namespace {
 
+using test::apply;
+using test::median;
+
 constexpr int kW = 640, kH = 480;
 
 // A grid of points well inside the image.
@@ -19,16 +22,6 @@ std::vector<cv::Point2f> gridPoints() {
   for (int y = 40; y < kH - 40; y += 40)
     for (int x = 40; x < kW - 40; x += 40) pts.emplace_back(x, y);
   return pts;
-}
-
-cv::Point2f apply(const cv::Matx33d& H, const cv::Point2f& p) {
-  const cv::Vec3d q = H * cv::Vec3d(p.x, p.y, 1.0);
-  return cv::Point2f(static_cast<float>(q[0] / q[2]), static_cast<float>(q[1] / q[2]));
-}
-
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
 }
 
 struct Result {

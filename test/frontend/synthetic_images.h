@@ -3,7 +3,9 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cstdint>
+#include <vector>
 
 // Textured test images with an exactly known motion.
 //
@@ -60,6 +62,18 @@ inline cv::Matx33d translation(double x, double y) { return {1, 0, x, 0, 1, y, 0
 // A plain 8-bit texture image (no motion), for tests that need only an image.
 inline cv::Mat texture(int width, int height, uint64_t seed) {
   return view(makeTexture(width, height, seed, 1), cv::Matx33d::eye(), width, height);
+}
+
+// Where the homography H takes pixel p.
+template <class Point>
+Point apply(const cv::Matx33d& H, const Point& p) {
+  const cv::Vec3d q = H * cv::Vec3d(p.x, p.y, 1.0);
+  return Point(static_cast<decltype(p.x)>(q[0] / q[2]), static_cast<decltype(p.y)>(q[1] / q[2]));
+}
+
+inline double median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
 }
 
 }  // namespace sirvio::test

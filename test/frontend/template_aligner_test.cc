@@ -15,17 +15,10 @@
 namespace sirvio {
 namespace {
 
+using test::apply;
+using test::median;
+
 constexpr int kW = 640, kH = 480;
-
-cv::Point2f apply(const cv::Matx33d& H, const cv::Point2f& p) {
-  const cv::Vec3d q = H * cv::Vec3d(p.x, p.y, 1.0);
-  return cv::Point2f(static_cast<float>(q[0] / q[2]), static_cast<float>(q[1] / q[2]));
-}
-
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 FrontendOptions options(bool correct) {
   FrontendOptions o;

@@ -11,26 +11,17 @@
 #include "sim/flat_terrain.h"
 #include "sim/terrain_factory.h"
 #include "sim/terrain_renderer.h"
+#include "test/sim/sim_test_scenes.h"
 
 namespace sirvio::sim {
 namespace {
 
-// Nadir camera at p: C's x along W's x, y along −y, optical axis straight down.
-Eigen::Isometry3d nadir(const Eigen::Vector3d& p) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;
-  T.translation() = p;
-  return T;
-}
+using testing::nadir;
+using testing::defaultCanyon;
 
 const PinholeCamera& defaultCamera() {
   static const PinholeCamera camera = CameraOptions{}.camera();
   return camera;
-}
-
-std::shared_ptr<const Terrain> defaultCanyon() {
-  static const auto terrain = makeTerrain(TerrainOptions{});
-  return terrain;
 }
 
 // A spot on level ground of the default canyon (plateau), for the low-altitude frames.

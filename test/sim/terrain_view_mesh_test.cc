@@ -8,21 +8,13 @@
 #include "sim/terrain_factory.h"
 #include "sim/terrain_renderer.h"
 #include "sim/triangle_rasterizer.h"
+#include "test/sim/sim_test_scenes.h"
 
 namespace sirvio::sim {
 namespace {
 
-Eigen::Isometry3d nadir(const Eigen::Vector3d& p) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;
-  T.translation() = p;
-  return T;
-}
-
-std::shared_ptr<const Terrain> defaultCanyon() {
-  static const auto terrain = makeTerrain(TerrainOptions{});
-  return terrain;
-}
+using testing::nadir;
+using testing::defaultCanyon;
 
 SurfaceBuffer draw(const TerrainViewMesh& mesh, const PinholeCamera& camera) {
   SurfaceBuffer b(camera.width(), camera.height());

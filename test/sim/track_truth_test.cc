@@ -5,16 +5,12 @@
 #include "core/error.h"
 #include "core/sensor_options.h"
 #include "sim/flat_terrain.h"
+#include "test/sim/sim_test_scenes.h"
 
 namespace sirvio::sim {
 namespace {
 
-Eigen::Isometry3d nadir(const Eigen::Vector3d& p) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;
-  T.translation() = p;
-  return T;
-}
+using testing::nadir;
 
 FrameTracks frame(double t, const std::vector<std::pair<uint64_t, int>>& id_length) {
   FrameTracks f;
