@@ -27,7 +27,7 @@ struct Scene {
                                     Eigen::Vector3d(0.1, -0.05, 0.2));
   Eigen::Isometry3d T_WIa = makePose(Eigen::Vector3d(0.02, -0.01, 0.3), Eigen::Vector3d(10, 20, 2000));
   Eigen::Isometry3d T_WIj = makePose(Eigen::Vector3d(0.03, 0.01, 0.31), Eigen::Vector3d(40, 5, 1800));
-  LrfBeam beam = LrfBeam::fromTransform(makePose(Eigen::Vector3d(0.01, -0.02, 0.0),
+  LrfBeam beam = LrfBeam(makePose(Eigen::Vector3d(0.01, -0.02, 0.0),
                                                  Eigen::Vector3d(0.05, 0.0, 0.0)));
   InverseDepthFeature f{0.2, -0.3, 1.0 / 2100.0};
   Eigen::Vector2d z{0.21, -0.33};

@@ -14,9 +14,6 @@ namespace fs = std::filesystem;
 
 namespace sirvio {
 
-int64_t toNanoseconds(double t) { return std::llround(t * 1e9); }
-double toSeconds(int64_t ns) { return static_cast<double>(ns) / 1e9; }
-
 namespace {
 
 const char* const kImuHeader = "#timestamp [ns],w_x [rad/s],w_y [rad/s],w_z [rad/s],"

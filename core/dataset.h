@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/sensor_options.h"
+#include "core/time.h"
 #include "core/types.h"
 
 // Datasets in the EuRoC/ASL layout plus an LRF folder (ARCHITECTURE.md, "Dataset layout"):
@@ -22,13 +23,8 @@
 //   SEQ/mav0/state_groundtruth_estimate0/data.csv                      (optional)
 //       #timestamp,p_x,p_y,p_z,q_w,q_x,q_y,q_z,v_x,v_y,v_z,b_w_x,b_w_y,b_w_z,b_a_x,b_a_y,b_a_z
 //
-// Times are int64 nanoseconds in files and seconds inside; t = ns · 1e-9 and
-// ns = llround(t · 1e9): ns → t → ns is exact for any time below 10⁵ s. (EuRoC's Unix-epoch
-// times, about 1.4·10⁹ s, keep only about 0.2 µs in a double.)
+// Times are int64 nanoseconds in files and seconds inside, converted by core/time.h.
 namespace sirvio {
-
-int64_t toNanoseconds(double t);
-double toSeconds(int64_t ns);
 
 // One measurement of a dataset, in time order.
 struct DatasetEvent {

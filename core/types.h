@@ -2,8 +2,11 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
+#include <string>
 #include <opencv2/core/mat.hpp>
 #include <vector>
 
@@ -43,6 +46,10 @@ struct FrameTracks {
   std::optional<RangeSample> range;  // the LRF reading at this image, when there is one
 };
 
+// The observations a back-end may use now: those tracked for at least min_track_length frames
+// (range features included on the same terms, paper: "As it persists in being tracked...").
+FrameTracks matureTracks(const FrameTracks& frame, int min_track_length);
+
 // Navigation state of the IMU frame I in the world frame W.
 struct NavState {
   double t = 0.0;
@@ -63,16 +70,26 @@ constexpr int kAccelBias = 12;
 constexpr int kSize = 15;
 }  // namespace error_index
 
-using Covariance15 = Eigen::Matrix<double, 15, 15>;
+using Matrix15 = Eigen::Matrix<double, 15, 15>;
 
+// What a back-end starts from: the state at the first IMU sample it will be given and the
+// covariance of its error [δp δv δθ δb_g δb_a]. There is no default covariance: a prior that
+// says nothing of its uncertainty is a caller's mistake, so one must be given (validate()
+// throws Error for a non-finite state or a covariance that is not symmetric positive
+// definite).
 struct InitialState {
   NavState state;
-  Covariance15 covariance = Covariance15::Identity();
+  Matrix15 covariance;
+
+  InitialState(const NavState& s, const Matrix15& P) : state(s), covariance(P) {}
+  void validate(const std::string& source) const;
 };
 
+// A back-end's estimate: the state and the covariance of its error, in the order and
+// right-perturbation convention above. A covariance nobody computed is NaN, not identity.
 struct StateEstimate {
   NavState state;
-  Covariance15 covariance = Covariance15::Identity();
+  Matrix15 covariance = Matrix15::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 }  // namespace sirvio

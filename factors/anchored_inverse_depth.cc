@@ -62,11 +62,4 @@ Eigen::Isometry3d isometryFromPoseBlock(const double* x) {
   return T;
 }
 
-LrfBeam LrfBeam::fromTransform(const Eigen::Isometry3d& T_CL) {
-  LrfBeam beam;
-  beam.origin_C = T_CL.translation();
-  beam.direction_C = T_CL.linear().col(2).normalized();
-  return beam;
-}
-
 }  // namespace sirvio

@@ -60,15 +60,5 @@ InverseDepthFeature featureFromWorldPoint(const Eigen::Vector3d& p_W,
                                           const Eigen::Isometry3d& T_WIa,
                                           const Eigen::Isometry3d& T_IC);
 
-// The LRF beam in camera coordinates: origin p_CL and unit direction R_CL·e_z (the beam is
-// the LRF frame's z axis, core/sensor_options.h). Identity T_CL gives the optical axis.
-struct LrfBeam {
-  Eigen::Vector3d origin_C = Eigen::Vector3d::Zero();
-  Eigen::Vector3d direction_C = Eigen::Vector3d::UnitZ();
-
-  static LrfBeam fromTransform(const Eigen::Isometry3d& T_CL);
-  // The point at `range` metres along the beam, in C.
-  Eigen::Vector3d pointAt(double range) const { return origin_C + range * direction_C; }
-};
 
 }  // namespace sirvio

@@ -29,7 +29,6 @@ namespace sirvio {
 using Vector9 = Eigen::Matrix<double, 9, 1>;
 using Matrix9 = Eigen::Matrix<double, 9, 9>;
 using Vector15 = Eigen::Matrix<double, 15, 1>;
-using Matrix15 = Eigen::Matrix<double, 15, 15>;
 
 // Indices of the preintegrated covariance and of the IMU residual.
 namespace preint_index {

@@ -76,8 +76,8 @@ FacetStatus rangeFacetResidual(double range_meas, const Eigen::Isometry3d& T_WIk
                              J ? &J_P_anchor[i] : nullptr, J ? &J_P_feature[i] : nullptr);
   }
   const Eigen::Matrix3d& R_WIk = T_WIk.linear();
-  const Eigen::Vector3d o_I = T_IC * beam.origin_C;
-  const Eigen::Vector3d d_I = T_IC.linear() * beam.direction_C;
+  const Eigen::Vector3d o_I = T_IC * beam.origin_C();
+  const Eigen::Vector3d d_I = T_IC.linear() * beam.direction_C();
   const Eigen::Vector3d o_W = T_WIk * o_I;
   const Eigen::Vector3d d_W = R_WIk * d_I;
 

@@ -8,6 +8,7 @@
 #include <optional>
 #include <vector>
 
+#include "core/lrf_beam.h"
 #include "factors/anchored_inverse_depth.h"
 #include "factors/parameter_ids.h"
 

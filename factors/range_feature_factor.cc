@@ -8,9 +8,9 @@ bool rangeFeatureResidual(double range_meas, const InverseDepthFeature& f, const
                           double* residual, Eigen::RowVector3d* J_feature) {
   assert(residual != nullptr);
   if (!(f.rho > 0.0)) return false;
-  const Eigen::Vector3d& d = beam.direction_C;
+  const Eigen::Vector3d& d = beam.direction_C();
   const double db = d.dot(f.bearing());
-  const double predicted = db / f.rho - d.dot(beam.origin_C);
+  const double predicted = db / f.rho - d.dot(beam.origin_C());
   if (!(predicted > 0.0)) return false;
   *residual = range_meas - predicted;
   if (J_feature) {
@@ -29,7 +29,7 @@ RangeFeatureInit initRangeFeature(double range, double sigma_range, const LrfBea
   init.valid = true;
   init.feature = InverseDepthFeature::fromPointInAnchor(P);
   // ∂(P_x/P_z, P_y/P_z, 1/P_z)/∂r with ∂P/∂r = d.
-  const Eigen::Vector3d& d = beam.direction_C;
+  const Eigen::Vector3d& d = beam.direction_C();
   const double inv_z = 1.0 / P.z();
   const Eigen::Vector3d J_r((d.x() - init.feature.alpha * d.z()) * inv_z,
                             (d.y() - init.feature.beta * d.z()) * inv_z,

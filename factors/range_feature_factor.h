@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 
+#include "core/lrf_beam.h"
 #include "factors/anchored_inverse_depth.h"
 
 // Range-anchored inverse depth: the paper's range feature (eq. range-feat-initialization).

@@ -25,7 +25,7 @@ std::string timeText(double t) {
 FeatureTracker::FeatureTracker(const FrontendOptions& options, const SensorOptions& sensors)
     : options_(options),
       camera_(sensors.camera.camera()),
-      beam_(camera_, sensors.lrf.T_CL),
+      beam_(sensors.lrf.T_CL),
       detector_(options),
       klt_(options),
       rejector_(options, camera_),
@@ -65,8 +65,8 @@ FrameTracks FeatureTracker::track(const ImageFrame& frame, const std::optional<R
   if (!buffer_.empty()) trackExisting(*buffer_.back().pyramid, *pyramid, R_prev_curr);
 
   BufferedFrame buffered{frame.t, pyramid, range, {}};
-  if (range) buffered.lrf_px = beam_.pixel(range->range);
-  else buffered.lrf_px = beam_.pixel(std::nullopt);
+  if (range) buffered.lrf_px = beam_.pixel(camera_, range->range);
+  else buffered.lrf_px = beam_.pixel(camera_, std::nullopt);
   ScoreSample sample;
   sample.t = frame.t;
   sample.has_range = range.has_value();
@@ -253,15 +253,6 @@ void FeatureTracker::detectNew(const cv::Mat& image) {
     tracks_.push_back(Track{next_id_++, p, normalized(p), 1, false, 0.0, {}});
     if (options_.drift_correction.enabled) tracks_.back().tmpl = aligner_.capture(image, p);
   }
-}
-
-FrameTracks matureTracks(const FrameTracks& frame, int min_track_length) {
-  FrameTracks out;
-  out.t = frame.t;
-  out.range = frame.range;
-  for (const auto& o : frame.obs)
-    if (o.track_length >= min_track_length) out.obs.push_back(o);
-  return out;
 }
 
 }  // namespace sirvio

@@ -14,7 +14,7 @@
 #include "frontend/frontend_options.h"
 #include "frontend/grid_fast_detector.h"
 #include "frontend/klt_tracker.h"
-#include "frontend/lrf_beam.h"
+#include "core/lrf_beam.h"
 #include "frontend/outlier_rejector.h"
 #include "frontend/range_feature_selector.h"
 #include "frontend/score_series.h"
@@ -109,9 +109,5 @@ class FeatureTracker {
   std::vector<Eigen::Vector2d> last_pixels_;
   size_t alignments_ = 0, alignment_drops_ = 0, scale_retirements_ = 0;
 };
-
-// The observations a back-end may use now: those tracked for at least min_track_length frames
-// (range features included on the same terms, paper: "As it persists in being tracked...").
-FrameTracks matureTracks(const FrameTracks& frame, int min_track_length);
 
 }  // namespace sirvio

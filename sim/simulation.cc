@@ -36,7 +36,7 @@ void SimulationStream::init(uint64_t seed) {
                                deriveSeed(seed, "trajectory"));
   duration_ = trajectory_.trajectory.duration();
   if (options_.duration > 0.0) duration_ = std::min(duration_, options_.duration);
-  end_ns_ = std::llround(duration_ * 1e9);
+  end_ns_ = toNanoseconds(duration_);
 
   const auto count = [&](double rate) {
     uint64_t n = static_cast<uint64_t>(std::floor(duration_ * rate + 1e-9)) + 1;
@@ -82,7 +82,7 @@ bool SimulationStream::next(SimEvent* event) {
         frame_k_ < frame_count_ ? tickNs(frame_k_, sensors_.camera.rate_hz) : kNone;
     const int64_t now = std::min({imu_ns, lrf_ns, cam_ns});
     if (now == kNone) return false;
-    const double t = static_cast<double>(now) * 1e-9;
+    const double t = toSeconds(now);
 
     if (imu_ns == now) {
       ++imu_k_;

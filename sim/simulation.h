@@ -8,6 +8,7 @@
 
 #include "core/config.h"
 #include "core/sensor_options.h"
+#include "core/time.h"
 #include "core/types.h"
 #include "sim/feature_track_simulator.h"
 #include "sim/image_noise.h"
@@ -82,7 +83,8 @@ struct SimEvent {
 // truth), LRF ranges, and either rendered images or FrameTracks, generated on demand so that
 // a Monte Carlo run never holds a sequence in memory nor writes it to disk. Events come in
 // time order; at one time the IMU comes first, then the range, then the image or tracks.
-// Times are whole nanoseconds (t = ns·1e-9), so that the streams' clocks line up exactly.
+// Times are whole nanoseconds converted by core/time.h, so that the streams' clocks line up
+// exactly with the dataset written from them.
 class SimulationStream {
  public:
   // Builds the terrain from options.terrain.

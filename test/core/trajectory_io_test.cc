@@ -68,7 +68,7 @@ TEST(EstimateCsv, WriteReadRoundTripIsExact) {
     }
     EXPECT_EQ(a.q_WI.coeffs(), b.q_WI.coeffs());
     EXPECT_EQ(back[i].covariance.diagonal(), estimates[i].covariance.diagonal());
-    EXPECT_EQ((back[i].covariance - Covariance15(back[i].covariance.diagonal().asDiagonal()))
+    EXPECT_EQ((back[i].covariance - Matrix15(back[i].covariance.diagonal().asDiagonal()))
                   .cwiseAbs()
                   .maxCoeff(),
               0.0);

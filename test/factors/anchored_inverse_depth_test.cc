@@ -103,20 +103,5 @@ TEST(AnchoredInverseDepth, IsometryFromPoseBlockReadsPoseAndNormalizes) {
   }
 }
 
-TEST(AnchoredInverseDepth, BeamFromTransform) {
-  const LrfBeam axis = LrfBeam::fromTransform(Eigen::Isometry3d::Identity());
-  EXPECT_EQ(axis.origin_C, Eigen::Vector3d::Zero());
-  EXPECT_EQ(axis.direction_C, Eigen::Vector3d::UnitZ());
-  EXPECT_EQ(axis.pointAt(1234.5), Eigen::Vector3d(0, 0, 1234.5));
-
-  const Eigen::Isometry3d T_CL =
-      test::makePose(so3::Exp(Eigen::Vector3d(0.02, -0.03, 0.5)), Eigen::Vector3d(0.1, 0.05, 0));
-  const LrfBeam beam = LrfBeam::fromTransform(T_CL);
-  EXPECT_LT((beam.origin_C - T_CL.translation()).norm(), 1e-15);
-  // The beam is the LRF's z axis: the point 100 m along it is T_CL·[0, 0, 100].
-  EXPECT_LT((beam.pointAt(100.0) - T_CL * Eigen::Vector3d(0, 0, 100)).norm(), 1e-12);
-  EXPECT_NEAR(beam.direction_C.norm(), 1.0, 1e-15);
-}
-
 }  // namespace
 }  // namespace sirvio

@@ -46,16 +46,16 @@ Scene makeScene(std::mt19937_64& rng, Case c) {
     s.depth_scale = altitude;
     s.T_IC = test::randomExtrinsics(rng);
     s.T_WIk = test::randomImuPose(rng, altitude, 0.2);
-    s.beam = LrfBeam::fromTransform(
+    s.beam = LrfBeam(
         test::makePose(test::randomRotation(rng, 0.05), test::randomVector(rng, 0.2)));
     if (c == Case::kTinyRotation) {
       s.T_IC.linear() = test::nadirCameraInImu() * so3::Exp(test::randomVector(rng, 1e-9));
       s.T_WIk.linear() = so3::Exp(test::randomVector(rng, 1e-8));
-      s.beam = LrfBeam::fromTransform(Eigen::Isometry3d::Identity());
+      s.beam = LrfBeam(Eigen::Isometry3d::Identity());
     }
     const Eigen::Isometry3d T_WCk = cameraPose(s.T_WIk, s.T_IC);
-    const Eigen::Vector3d o_W = T_WCk * s.beam.origin_C;
-    const Eigen::Vector3d d_W = T_WCk.linear() * s.beam.direction_C;
+    const Eigen::Vector3d o_W = T_WCk * s.beam.origin_C();
+    const Eigen::Vector3d d_W = T_WCk.linear() * s.beam.direction_C();
     // Plane through a ground point near z = 0 on the beam; slope up to 40°, or nearly
     // containing the beam (3°–6° between them) for kGrazing.
     Eigen::Vector3d n = test::randomRotation(rng, 0.7) * Eigen::Vector3d::UnitZ();
@@ -118,8 +118,8 @@ TEST(RangeFacetFactor, ResidualIsZeroAtTheTruthAndMatchesRayPlaneDistance) {
           << name(c);
       EXPECT_NEAR(r, 0.0, 1e-9 * s.range) << name(c);
       const Eigen::Isometry3d T_WCk = cameraPose(s.T_WIk, s.T_IC);
-      const Eigen::Vector3d o_W = T_WCk * s.beam.origin_C;
-      const Eigen::Vector3d d_W = T_WCk.linear() * s.beam.direction_C;
+      const Eigen::Vector3d o_W = T_WCk * s.beam.origin_C();
+      const Eigen::Vector3d d_W = T_WCk.linear() * s.beam.direction_C();
       EXPECT_NEAR(hit.range, rayPlaneBySolve(o_W, d_W, s.P_W), 1e-9 * s.range);
       // The textbook distance (c − nᵀo)/(nᵀd) with the scene's own plane.
       EXPECT_NEAR(hit.range, s.n_W.dot(s.P_W[0] - o_W) / s.n_W.dot(d_W), 1e-9 * s.range);
@@ -139,7 +139,7 @@ TEST(RangeFacetFactor, PredictsRangeAlongTheBeamNotDepth) {
   const double H = 1000.0, theta = 0.3;
   const Eigen::Isometry3d T_IC = test::makePose(test::nadirCameraInImu(), Eigen::Vector3d::Zero());
   const Eigen::Isometry3d T_WIk = test::makePose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, H));
-  const LrfBeam beam = LrfBeam::fromTransform(
+  const LrfBeam beam = LrfBeam(
       test::makePose(so3::Exp(Eigen::Vector3d(theta, 0, 0)), Eigen::Vector3d::Zero()));
   std::array<FacetVertex, 3> v;
   const std::array<Eigen::Vector3d, 3> P = {Eigen::Vector3d(-300, -800, 0),

@@ -11,19 +11,19 @@ using test::uniform;
 
 // An LRF mounted off the camera centre by up to 20 cm and tilted by up to max_tilt rad.
 LrfBeam randomBeam(std::mt19937_64& rng, double max_tilt) {
-  return LrfBeam::fromTransform(
+  return LrfBeam(
       test::makePose(test::randomRotation(rng, max_tilt), test::randomVector(rng, 0.2)));
 }
 
 // Range along the beam (o, d) to the plane {x : nᵀx = c}, the textbook ray–plane formula.
 double rayPlaneRange(const LrfBeam& beam, const Eigen::Vector3d& n, double c) {
-  return (c - n.dot(beam.origin_C)) / n.dot(beam.direction_C);
+  return (c - n.dot(beam.origin_C())) / n.dot(beam.direction_C());
 }
 
 // With the beam on the optical axis the prediction is 1/ρ, bit for bit, whatever (α, β).
 TEST(RangeFeatureFactor, AlignedBeamPredictsExactlyOneOverRho) {
   std::mt19937_64 rng(31);
-  const LrfBeam axis = LrfBeam::fromTransform(Eigen::Isometry3d::Identity());
+  const LrfBeam axis = LrfBeam(Eigen::Isometry3d::Identity());
   for (int trial = 0; trial < 100; ++trial) {
     const double range = uniform(rng, 10.0, 14000.0);
     const RangeFeatureInit init = initRangeFeature(range, 1.0, axis);
@@ -120,7 +120,7 @@ TEST(RangeFeatureFactor, InitCovarianceIsTheLinearizedRangeNoise) {
   }
   // Identity T_CL: diag(σ_uv², σ_uv², σ²/r⁴).
   const RangeFeatureInit aligned =
-      initRangeFeature(500.0, 2.0, LrfBeam::fromTransform(Eigen::Isometry3d::Identity()), 1e-3);
+      initRangeFeature(500.0, 2.0, LrfBeam(Eigen::Isometry3d::Identity()), 1e-3);
   const Eigen::Vector3d diag(1e-6, 1e-6, 4.0 / std::pow(500.0, 4));
   EXPECT_LT((aligned.covariance - Eigen::Matrix3d(diag.asDiagonal())).norm(), 1e-20);
 
@@ -145,7 +145,7 @@ TEST(RangeFeatureFactor, InitCovarianceIsTheLinearizedRangeNoise) {
 }
 
 TEST(RangeFeatureFactor, FlagsInvalidStates) {
-  const LrfBeam axis = LrfBeam::fromTransform(Eigen::Isometry3d::Identity());
+  const LrfBeam axis = LrfBeam(Eigen::Isometry3d::Identity());
   double r = 42.0;
   EXPECT_FALSE(rangeFeatureResidual(100.0, InverseDepthFeature(0, 0, 0.0), axis, &r));
   EXPECT_FALSE(rangeFeatureResidual(100.0, InverseDepthFeature(0, 0, -0.01), axis, &r));
@@ -153,11 +153,11 @@ TEST(RangeFeatureFactor, FlagsInvalidStates) {
   EXPECT_FALSE(initRangeFeature(0.0, 1.0, axis).valid);
   EXPECT_FALSE(initRangeFeature(-5.0, 1.0, axis).valid);
   // A beam pointing away from the camera's view (tilted past 90°).
-  const LrfBeam backwards = LrfBeam::fromTransform(
+  const LrfBeam backwards = LrfBeam(
       test::makePose(so3::Exp(Eigen::Vector3d(2.0, 0, 0)), Eigen::Vector3d::Zero()));
   EXPECT_FALSE(initRangeFeature(100.0, 1.0, backwards).valid);
   // A feature behind the LRF origin along the beam: an LRF 10 m ahead of a 5 m-deep point.
-  const LrfBeam ahead = LrfBeam::fromTransform(
+  const LrfBeam ahead = LrfBeam(
       test::makePose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 10.0)));
   EXPECT_FALSE(rangeFeatureResidual(100.0, InverseDepthFeature(0, 0, 0.2), ahead, &r));
 }

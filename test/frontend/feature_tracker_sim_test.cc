@@ -149,7 +149,7 @@ TEST(FeatureTrackerSim, TracksFollowTheTrueProjectionOfTheirTerrainPoint) {
 TEST(FeatureTrackerSim, RangeFeaturesLieOnTheTerrainUnderTheBeam) {
   const SimRun& run = simRun();
   const PinholeCamera cam = run.sensors.camera.camera();
-  const LrfBeam beam(cam, run.sensors.lrf.T_CL);
+  const LrfBeam beam(run.sensors.lrf.T_CL);
   const double sigma = run.sensors.lrf.sigma;
   ASSERT_GE(run.range_features.size(), 1u);
   std::map<uint64_t, Eigen::Vector3d> point_W;
@@ -158,8 +158,8 @@ TEST(FeatureTrackerSim, RangeFeaturesLieOnTheTerrainUnderTheBeam) {
                                 [&](const SimFrame& s) { return s.t == r.t_created; });
     ASSERT_NE(f, run.frames.end());
     // The measured range puts the point on the terrain, within 3σ of the LRF noise.
-    const Eigen::Vector3d origin_W = f->T_WC * beam.pointInCamera(0.0);
-    const Eigen::Vector3d dir_W = (f->T_WC * beam.pointInCamera(1.0) - origin_W).normalized();
+    const Eigen::Vector3d origin_W = f->T_WC * beam.origin_C();
+    const Eigen::Vector3d dir_W = f->T_WC.linear() * beam.direction_C();
     const auto hit = run.terrain->intersect(origin_W, dir_W, 20000.0);
     ASSERT_TRUE(hit);
     EXPECT_NEAR(r.range, hit->distance, 3.0 * sigma) << "range feature " << r.track_id;
