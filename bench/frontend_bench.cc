@@ -15,7 +15,7 @@
 #include "frontend/feature_tracker.h"
 #include "frontend/min_eigen_score.h"
 #include "frontend/template_aligner.h"
-#include "test/frontend/synthetic_images.h"
+#include "test/support/synthetic_images.h"
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core/error.h"
-#include "test/frontend/synthetic_images.h"
+#include "test/support/synthetic_images.h"
 
 namespace sirvio {
 namespace {

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "test/frontend/synthetic_images.h"
+#include "test/support/synthetic_images.h"
 
 namespace sirvio {
 namespace {

@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
-#include "test/frontend/synthetic_images.h"
+#include "test/support/synthetic_images.h"
 
 namespace sirvio {
 namespace {

@@ -10,7 +10,7 @@
 
 #include "frontend/feature_tracker.h"
 #include "frontend/grid_fast_detector.h"
-#include "test/frontend/synthetic_images.h"
+#include "test/support/synthetic_images.h"
 
 namespace sirvio {
 namespace {
