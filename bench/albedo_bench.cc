@@ -7,7 +7,7 @@
 #include <random>
 #include <vector>
 
-#include "sim/albedo.h"
+#include "sim/render/albedo.h"
 
 namespace {
 

@@ -1,1 +1,1 @@
-sirvio_add_benchmark(albedo_bench DEPS sirvio_sim)
+sirvio_add_benchmark(albedo_bench DEPS sirvio_sim_render)

@@ -50,7 +50,7 @@ sim:
   mode: images        # images: rendered frames; features: FrameTracks without rendering
   duration: 0         # s to simulate; 0: the whole descent (about 211 s, 2108 frames)
   terrain:
-    type: canyon      # canyon | flat | tilted | dtm (see sim/terrain_options.h)
+    type: canyon      # canyon | flat | tilted | dtm (see sim/terrain/terrain_options.h)
     seed: 1
   render:
     threads: 1

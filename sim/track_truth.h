@@ -7,7 +7,7 @@
 
 #include "core/pinhole_camera.h"
 #include "core/types.h"
-#include "sim/terrain_renderer.h"
+#include "sim/render/terrain_renderer.h"
 
 namespace sirvio::sim {
 

@@ -13,7 +13,7 @@
 #include "frontend/feature_tracker.h"
 #include "frontend/frame_inputs.h"
 #include "sim/simulation.h"
-#include "sim/terrain_renderer.h"
+#include "sim/render/terrain_renderer.h"
 
 namespace sirvio {
 namespace {

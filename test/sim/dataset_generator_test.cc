@@ -13,7 +13,7 @@
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/tracks_io.h"
-#include "test/sim/analytic_terrain.h"
+#include "test/support/analytic_terrain.h"
 
 namespace sirvio::sim {
 namespace {

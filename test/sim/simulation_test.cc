@@ -10,7 +10,7 @@
 
 #include "core/error.h"
 #include "core/so3.h"
-#include "test/sim/analytic_terrain.h"
+#include "test/support/analytic_terrain.h"
 
 namespace sirvio::sim {
 namespace {

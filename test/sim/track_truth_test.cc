@@ -4,8 +4,8 @@
 
 #include "core/error.h"
 #include "core/sensor_options.h"
-#include "sim/flat_terrain.h"
-#include "test/sim/sim_test_scenes.h"
+#include "sim/terrain/flat_terrain.h"
+#include "test/support/sim_test_scenes.h"
 
 namespace sirvio::sim {
 namespace {

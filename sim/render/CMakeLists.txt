@@ -1,0 +1,1 @@
+sirvio_add_module(sim_render DEPS sirvio_sim_terrain sirvio_core)

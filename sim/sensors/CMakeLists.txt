@@ -1,0 +1,1 @@
+sirvio_add_module(sim_sensors DEPS sirvio_sim_terrain sirvio_core)

@@ -1,0 +1,1 @@
+sirvio_add_module(sim_terrain DEPS sirvio_core GDAL::GDAL)

@@ -1,0 +1,1 @@
+sirvio_add_module_tests(sim_render DEPS sirvio_sim_render)

@@ -1,0 +1,125 @@
+#include "sim/render/triangle_rasterizer.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace sirvio::sim {
+namespace {
+
+ScreenVertex vertex(double u, double v, double inv_z = 1.0, float nz = 1.f) {
+  ScreenVertex s;
+  s.u = u;
+  s.v = v;
+  s.inv_z = inv_z;
+  s.nz = nz;
+  return s;
+}
+
+int covered(const SurfaceBuffer& b) {
+  int n = 0;
+  for (double iz : b.inv_z) n += iz > 0.0;
+  return n;
+}
+
+// Pixels drawn by one triangle alone.
+std::vector<bool> coverage(const std::vector<ScreenVertex>& v, std::array<uint32_t, 3> t, int w,
+                           int h) {
+  SurfaceBuffer b(w, h);
+  rasterizeTriangles(v, {t}, 0, h, &b);
+  std::vector<bool> c(b.inv_z.size());
+  for (size_t k = 0; k < c.size(); ++k) c[k] = b.inv_z[k] > 0.0;
+  return c;
+}
+
+TEST(TriangleRasterizer, TwoTrianglesOfASquareCoverEveryPixelCentreInsideIt) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> jitter(-0.5, 0.5);
+  for (int trial = 0; trial < 50; ++trial) {
+    // On the first trial the corners sit on pixel centres, so the diagonal runs through them.
+    const double x0 = 10 + (trial ? jitter(rng) : 0), y0 = 8 + (trial ? jitter(rng) : 0);
+    const double x1 = 31 + (trial ? jitter(rng) : 0), y1 = 27 + (trial ? jitter(rng) : 0);
+    const std::vector<ScreenVertex> v = {vertex(x0, y0), vertex(x1, y0), vertex(x1, y1),
+                                         vertex(x0, y1)};
+    const auto a = coverage(v, {0, 1, 2}, 48, 40), b = coverage(v, {0, 2, 3}, 48, 40);
+    for (int y = 0; y < 40; ++y)
+      for (int x = 0; x < 48; ++x) {
+        const bool inside = x > x0 && x < x1 && y > y0 && y < y1;
+        const size_t k = static_cast<size_t>(y) * 48 + x;
+        if (inside) {
+          EXPECT_TRUE(a[k] || b[k]) << "gap at " << x << "," << y;
+        }
+        const bool outside = x < x0 - 1e-6 || x > x1 + 1e-6 || y < y0 - 1e-6 || y > y1 + 1e-6;
+        if (outside) {
+          EXPECT_FALSE(a[k] || b[k]) << "spill at " << x << "," << y;
+        }
+      }
+  }
+}
+
+TEST(TriangleRasterizer, DepthOfAPlaneIsExactAndTheNearerSurfaceWins) {
+  // A pinhole (f = 100, centre (50, 50)) looks at the plane z = 10 + 0.3 x: 1/z is affine in
+  // the image, so interpolating it between projected vertices is exact.
+  auto project = [](double x, double y, float nz) {
+    const double z = 10.0 + 0.3 * x;
+    return vertex(50 + 100 * x / z, 50 + 100 * y / z, 1.0 / z, nz);
+  };
+  std::vector<ScreenVertex> v = {project(-3, -3, 1.f), project(3, -3, 1.f), project(0, 4, 1.f)};
+  // A second, nearer triangle (z = 5) over part of the first, drawn before and after it.
+  v.push_back(vertex(40, 40, 0.2, -1.f));
+  v.push_back(vertex(60, 40, 0.2, -1.f));
+  v.push_back(vertex(50, 55, 0.2, -1.f));
+  for (const bool near_first : {false, true}) {
+    SurfaceBuffer b(100, 100);
+    std::vector<std::array<uint32_t, 3>> tris = {{0, 1, 2}, {3, 4, 5}};
+    if (near_first) std::swap(tris[0], tris[1]);
+    rasterizeTriangles(v, tris, 0, 100, &b);
+    int checked = 0;
+    for (int y = 0; y < 100; ++y)
+      for (int x = 0; x < 100; ++x) {
+        const size_t k = b.index(x, y);
+        if (!(b.inv_z[k] > 0.0)) continue;
+        if (b.nz[k] < 0.f) {
+          EXPECT_NEAR(b.inv_z[k], 0.2, 1e-12);
+          continue;
+        }
+        // The ray through (x, y) meets the plane where z = 10 + 0.3·(x − 50)·z / 100.
+        const double z = 10.0 / (1.0 - 0.3 * (x - 50) / 100.0);
+        EXPECT_NEAR(b.inv_z[k], 1.0 / z, 1e-12);
+        ++checked;
+      }
+    EXPECT_GT(checked, 500);
+    EXPECT_NEAR(b.inv_z[b.index(50, 45)], 0.2, 1e-12);  // the nearer triangle, whatever the order
+  }
+}
+
+TEST(TriangleRasterizer, RowBandsGiveTheSameBufferAsOnePass) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> pos(-5, 85), depth(0.01, 1.0);
+  std::vector<ScreenVertex> v;
+  std::vector<std::array<uint32_t, 3>> tris;
+  for (uint32_t t = 0; t < 300; ++t) {
+    for (int k = 0; k < 3; ++k) v.push_back(vertex(pos(rng), pos(rng), depth(rng), 0.5f + t));
+    tris.push_back({3 * t, 3 * t + 1, 3 * t + 2});
+  }
+  SurfaceBuffer whole(80, 80), bands(80, 80);
+  rasterizeTriangles(v, tris, 0, 80, &whole);
+  for (int r = 0; r < 80; r += 13) rasterizeTriangles(v, tris, r, r + 13, &bands);
+  EXPECT_GT(covered(whole), 3000);
+  EXPECT_EQ(whole.inv_z, bands.inv_z);
+  for (size_t k = 0; k < whole.inv_z.size(); ++k)
+    if (whole.inv_z[k] > 0.0) {
+      EXPECT_EQ(whole.nz[k], bands.nz[k]);
+    }
+}
+
+TEST(TriangleRasterizer, DegenerateAndOffImageTrianglesDrawNothing) {
+  const std::vector<ScreenVertex> v = {vertex(5, 5),     vertex(10, 10),   vertex(15, 15),
+                                       vertex(-50, -50), vertex(-40, -50), vertex(-45, -40)};
+  SurfaceBuffer b(20, 20);
+  rasterizeTriangles(v, {{0, 1, 2}, {3, 4, 5}}, 0, 20, &b);
+  EXPECT_EQ(covered(b), 0);
+}
+
+}  // namespace
+}  // namespace sirvio::sim

@@ -1,0 +1,1 @@
+sirvio_add_module_tests(sim_sensors DEPS sirvio_sim_sensors)
