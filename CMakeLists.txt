@@ -48,7 +48,7 @@ endif()
 
 include(cmake/SirvioModule.cmake)
 
-# One library target per module (ARCHITECTURE.md), in dependency order.
+# One library target per module (docs/architecture.md, "Modules and targets"), in dependency order.
 foreach(module core frontend factors backend_ekf backend_sliding sim eval)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})

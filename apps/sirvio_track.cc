@@ -152,8 +152,8 @@ int run() {
   size_t frames = 0, observations = 0, frames_with_range = 0;
 
   auto process = [&](const sirvio::ImageFrame& image) {
-    const auto range = inputs.rangeAt(image.t);
-    auto rotation = inputs.rotationSincePrevious(image.t);
+    const auto range = inputs.takeRangeAt(image.t);
+    auto rotation = inputs.takeRotationSincePrevious(image.t);
     if (!FLAGS_use_gyro) rotation.reset();
     const sirvio::FrameTracks tracks = tracker.track(image, range, rotation);
     writer.write(tracks);

@@ -11,7 +11,7 @@
 #include "core/time.h"
 #include "core/types.h"
 
-// Datasets in the EuRoC/ASL layout plus an LRF folder (ARCHITECTURE.md, "Dataset layout"):
+// Datasets in the EuRoC/ASL layout plus an LRF folder (docs/architecture.md, "Dataset layout"):
 //
 //   SEQ/mav0/imu0/data.csv            #timestamp [ns],w_x,w_y,w_z [rad/s],a_x,a_y,a_z [m/s^2]
 //   SEQ/mav0/imu0/sensor.yaml         noise densities and random walks

@@ -8,7 +8,7 @@
 #include "core/pinhole_camera.h"
 
 // Sensor models shared by the simulator, the front-end and both back-ends: the "sensors"
-// section of a config file. Defaults are the paper's setup (ARCHITECTURE.md, "Defaults").
+// section of a config file. Defaults are the paper's setup (docs/architecture.md, "Defaults").
 namespace sirvio {
 
 struct CameraOptions {

@@ -3,7 +3,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-// SO(3) helpers with the conventions of ARCHITECTURE.md: Hamilton quaternions, right
+// SO(3) helpers with the conventions of docs/architecture.md: Hamilton quaternions, right
 // perturbations R = R̂ · Exp(δθ). Formulas from Forster et al., "On-Manifold
 // Preintegration for Real-Time Visual-Inertial Odometry", T-RO 2017, eqs. (3)-(8).
 namespace sirvio::so3 {

@@ -6,8 +6,9 @@
 
 #include "core/types.h"
 
-// Estimate files (ARCHITECTURE.md): a CSV with time, p, v, q, biases and the covariance
-// diagonal, and a TUM trajectory "t x y z qx qy qz qw" that common evaluation tools read.
+// Estimate files (docs/architecture.md, "Dataset layout"): a CSV with time, p, v, q, biases
+// and the covariance diagonal, and a TUM trajectory "t x y z qx qy qz qw" that common
+// evaluation tools read.
 namespace sirvio {
 
 // Streams estimates to CSV. The header names every column:

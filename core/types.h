@@ -10,7 +10,7 @@
 #include <opencv2/core/mat.hpp>
 #include <vector>
 
-// Measurement and state types shared by every module (ARCHITECTURE.md, "Interfaces").
+// Measurement and state types shared by every module (docs/architecture.md, "Interfaces").
 // Times are seconds (double) inside the library.
 namespace sirvio {
 

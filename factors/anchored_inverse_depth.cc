@@ -55,11 +55,4 @@ InverseDepthFeature featureFromWorldPoint(const Eigen::Vector3d& p_W,
   return InverseDepthFeature::fromPointInAnchor(cameraPose(T_WIa, T_IC).inverse() * p_W);
 }
 
-Eigen::Isometry3d isometryFromPoseBlock(const double* x) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = poseQuaternion(x).toRotationMatrix();
-  T.translation() = posePosition(x);
-  return T;
-}
-
 }  // namespace sirvio

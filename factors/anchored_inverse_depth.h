@@ -3,12 +3,14 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "factors/pose_block.h"  // isometryFromPoseBlock
+
 // Anchored inverse-depth features (Civera, Davison, Montiel, "Inverse Depth Parametrization
 // for Monocular SLAM", T-RO 2008; the paper's eq. EKF_SLAMupdate1) and the small geometric
 // helpers every visual model of factors/ shares.
 //
 // A feature is (α, β, ρ): normalized image coordinates in its anchor camera C_a and the
-// inverse depth along C_a's z axis (ARCHITECTURE.md):
+// inverse depth along C_a's z axis (docs/architecture.md, "Conventions"):
 //     p_W = p_WCa + R_WCa · [α, β, 1]ᵀ / ρ,      T_WCa = T_WIa · T_IC.
 // Pose perturbations are those of the pose block (factors/pose_manifold.h): p ⊞ δp = p + δp,
 // R ⊞ δθ = R·Exp(δθ), tangent order [δp δθ]. The same convention perturbs T_IC.
@@ -40,10 +42,6 @@ struct InverseDepthFeature {
 
 // T_WC = T_WI · T_IC.
 Eigen::Isometry3d cameraPose(const Eigen::Isometry3d& T_WI, const Eigen::Isometry3d& T_IC);
-
-// The transform held in a 7-double pose block [p, q_x q_y q_z q_w] (factors/pose_manifold.h),
-// with q normalized.
-Eigen::Isometry3d isometryFromPoseBlock(const double* x);
 
 // The feature's world point p_W. Requires ρ ≠ 0. Optional Jacobians (right perturbations):
 //   J_anchor    ∂p_W/∂[δp_WIa δθ_WIa]   = [I, −R_WIa [p_Ia]×]

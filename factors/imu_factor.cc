@@ -7,22 +7,6 @@ namespace sirvio {
 
 namespace pi = preint_index;
 
-NavState navStateFromBlocks(const double* pose, const double* speed_bias) {
-  NavState s;
-  s.p_WI = posePosition(pose);
-  s.q_WI = poseQuaternion(pose);
-  s.v_WI = Eigen::Vector3d(speed_bias[0], speed_bias[1], speed_bias[2]);
-  s.b_g = Eigen::Vector3d(speed_bias[3], speed_bias[4], speed_bias[5]);
-  s.b_a = Eigen::Vector3d(speed_bias[6], speed_bias[7], speed_bias[8]);
-  return s;
-}
-
-void navStateToBlocks(const NavState& state, double* pose, double* speed_bias) {
-  setPose(state.p_WI, state.q_WI.normalized(), pose);
-  Eigen::Map<Eigen::Matrix<double, 9, 1>> sb(speed_bias);
-  sb << state.v_WI, state.b_g, state.b_a;
-}
-
 Vector15 imuResidual(const ImuPreintegration& preint, const NavState& si, const NavState& sj,
                      Matrix15x6* J_pose_i, Matrix15x9* J_speed_bias_i, Matrix15x6* J_pose_j,
                      Matrix15x9* J_speed_bias_j) {
@@ -32,14 +16,10 @@ Vector15 imuResidual(const ImuPreintegration& preint, const NavState& si, const 
   const Eigen::Matrix3d Rj = sj.q_WI.normalized().toRotationMatrix();
   const Eigen::Matrix3d RiT = Ri.transpose();
 
-  const Eigen::Vector3d dbg = si.b_g - preint.gyroBiasLin();
-  const Eigen::Vector3d dba = si.b_a - preint.accelBiasLin();
-  const Eigen::Vector3d phi_bg = preint.dR_dbg() * dbg;
-  const Eigen::Matrix3d dR_corr = preint.deltaR() * so3::Exp(phi_bg);
-  const Eigen::Vector3d dv_corr =
-      preint.deltaV() + preint.dv_dbg() * dbg + preint.dv_dba() * dba;
-  const Eigen::Vector3d dp_corr =
-      preint.deltaP() + preint.dp_dbg() * dbg + preint.dp_dba() * dba;
+  // The deltas corrected to the biases at i [F eq. 44].
+  const Eigen::Matrix3d dR_corr = preint.correctedDeltaR(si.b_g);
+  const Eigen::Vector3d dv_corr = preint.correctedDeltaV(si.b_g, si.b_a);
+  const Eigen::Vector3d dp_corr = preint.correctedDeltaP(si.b_g, si.b_a);
 
   const Eigen::Matrix3d E = dR_corr.transpose() * RiT * Rj;
   const Eigen::Vector3d v_term = RiT * (sj.v_WI - si.v_WI - g * dt);
@@ -76,6 +56,7 @@ Vector15 imuResidual(const ImuPreintegration& preint, const NavState& si, const 
     Matrix15x9& J = *J_speed_bias_i;
     J.setZero();
     // ΔR(b_g + ε) = ΔR(b_g) Exp(Jr(φ_bg) ∂ΔR/∂b_g ε)  [F eq. 47 / Appendix C].
+    const Eigen::Vector3d phi_bg = preint.dR_dbg() * (si.b_g - preint.gyroBiasLin());
     J.block<3, 3>(pi::kRotation, 3) =
         -Jr_inv * E.transpose() * so3::rightJacobian(phi_bg) * preint.dR_dbg();
     J.block<3, 3>(pi::kVelocity, 0) = -RiT;

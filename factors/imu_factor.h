@@ -7,6 +7,7 @@
 
 #include "core/types.h"
 #include "factors/imu_preintegration.h"
+#include "factors/pose_block.h"
 
 // The IMU preintegration residual between keyframes i and j [F eq. 45] and its Ceres wrapper.
 //
@@ -30,11 +31,6 @@ Vector15 imuResidual(const ImuPreintegration& preint, const NavState& state_i,
                      const NavState& state_j, Matrix15x6* J_pose_i = nullptr,
                      Matrix15x9* J_speed_bias_i = nullptr, Matrix15x6* J_pose_j = nullptr,
                      Matrix15x9* J_speed_bias_j = nullptr);
-
-// A NavState from a 7-double pose block [p q_xyzw] and a 9-double speed-bias block [v b_g b_a].
-NavState navStateFromBlocks(const double* pose, const double* speed_bias);
-// The inverse: fills the pose and speed-bias blocks from a NavState.
-void navStateToBlocks(const NavState& state, double* pose, double* speed_bias);
 
 // Ceres cost over [pose_i (7), speed_bias_i (9), pose_j (7), speed_bias_j (9)], whitened by
 // the square-root information of the preintegration. The pose blocks must use

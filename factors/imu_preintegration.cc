@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/imu_intervals.h"
 #include "core/so3.h"
 
 namespace sirvio {
@@ -63,11 +64,9 @@ void ImuPreintegration::integrate(const std::vector<ImuSample>& samples, double 
   for (size_t k = 1; k < samples.size(); ++k)
     if (samples[k].t < samples[k - 1].t)
       throw Error("IMU preintegration: samples are not time-ordered");
-  for (size_t k = 0; k < samples.size(); ++k) {
-    const double start = std::max(samples[k].t, t0);
-    const double end = k + 1 < samples.size() ? std::min(samples[k + 1].t, t1) : t1;
-    if (end > start) integrate(samples[k].gyro, samples[k].accel, end - start);
-  }
+  forEachImuInterval(samples, t0, t1, [this](const ImuSample& s, double dt) {
+    integrate(s.gyro, s.accel, dt);
+  });
 }
 
 void ImuPreintegration::repropagate(const Eigen::Vector3d& b_g_lin,

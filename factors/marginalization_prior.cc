@@ -32,17 +32,18 @@ Eigen::VectorXd blockMinus(const PriorBlock& b, const double* x, const Eigen::Ve
 
 // Pseudo-inverse square root pieces of a symmetric PSD matrix: A ≈ V Λ Vᵀ over the
 // eigenvalues above `min_eigenvalue`.
-struct Eigen2 {
+struct ClippedEigenDecomposition {
   Eigen::MatrixXd V;
   Eigen::VectorXd lambda;
 };
-Eigen2 clippedEigen(const Eigen::MatrixXd& A, double min_eigenvalue) {
+ClippedEigenDecomposition clippedEigen(const Eigen::MatrixXd& A, double min_eigenvalue) {
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (A + A.transpose()));
   if (es.info() != Eigen::Success) throw Error("marginalization: eigen-decomposition failed");
   std::vector<int> keep;
   for (int k = 0; k < es.eigenvalues().size(); ++k)
     if (es.eigenvalues()[k] > min_eigenvalue) keep.push_back(k);
-  Eigen2 out{Eigen::MatrixXd(A.rows(), keep.size()), Eigen::VectorXd(keep.size())};
+  ClippedEigenDecomposition out{Eigen::MatrixXd(A.rows(), keep.size()),
+                                Eigen::VectorXd(keep.size())};
   for (size_t k = 0; k < keep.size(); ++k) {
     out.V.col(k) = es.eigenvectors().col(keep[k]);
     out.lambda[k] = es.eigenvalues()[keep[k]];
@@ -93,14 +94,14 @@ MarginalizationPrior::MarginalizationPrior(const std::vector<PriorBlock>& blocks
   Eigen::MatrixXd S = Hkk;
   Eigen::VectorXd s = gk;
   if (nm > 0) {
-    const Eigen2 em = clippedEigen(Hmm, options.min_eigenvalue);
+    const ClippedEigenDecomposition em = clippedEigen(Hmm, options.min_eigenvalue);
     const Eigen::MatrixXd HkmV = Hkm * em.V;
     const Eigen::VectorXd inv_lambda = em.lambda.cwiseInverse();
     S -= HkmV * inv_lambda.asDiagonal() * HkmV.transpose();
     s -= HkmV * (inv_lambda.asDiagonal() * (em.V.transpose() * gm));
   }
   // S = V Λ Vᵀ; ½‖r₀ + J δ‖² with J = Λ^½ Vᵀ, r₀ = Λ^-½ Vᵀ s has Hessian S and gradient s.
-  const Eigen2 es = clippedEigen(S, options.min_eigenvalue);
+  const ClippedEigenDecomposition es = clippedEigen(S, options.min_eigenvalue);
   J_ = es.lambda.cwiseSqrt().asDiagonal() * es.V.transpose();
   r0_ = es.lambda.cwiseSqrt().cwiseInverse().asDiagonal() * (es.V.transpose() * s);
 }

@@ -9,16 +9,6 @@ using Mat76R = Eigen::Matrix<double, 7, 6, Eigen::RowMajor>;
 using Mat67R = Eigen::Matrix<double, 6, 7, Eigen::RowMajor>;
 }  // namespace
 
-void setPose(const Eigen::Vector3d& p, const Eigen::Quaterniond& q, double* x) {
-  x[0] = p.x();
-  x[1] = p.y();
-  x[2] = p.z();
-  x[3] = q.x();
-  x[4] = q.y();
-  x[5] = q.z();
-  x[6] = q.w();
-}
-
 bool PoseManifold::Plus(const double* x, const double* delta, double* x_plus_delta) const {
   const Eigen::Vector3d p = posePosition(x) + Eigen::Vector3d(delta[0], delta[1], delta[2]);
   const Eigen::Quaterniond q =

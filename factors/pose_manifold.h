@@ -5,9 +5,12 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "factors/pose_block.h"
+
 // The pose parameter block shared by every Ceres cost function in sirvio:
-// 7 doubles [p_x p_y p_z q_x q_y q_z q_w] (Eigen's quaternion coeff order), with the RIGHT
-// perturbation of ARCHITECTURE.md:  p ⊞ δp = p + δp,  q ⊞ δθ = q ⊗ Exp(δθ),  tangent [δp δθ].
+// 7 doubles [p_x p_y p_z q_x q_y q_z q_w] (Eigen's quaternion coeff order; layout and
+// readers in factors/pose_block.h), with the RIGHT perturbation of docs/architecture.md
+// ("Conventions"):  p ⊞ δp = p + δp,  q ⊞ δθ = q ⊗ Exp(δθ),  tangent [δp δθ].
 //
 // Ceres' EigenQuaternionManifold perturbs on the left (Exp(δ) ⊗ q) with a different angle
 // scale, so it does not match the Jacobians of factors/, which are all written in this
@@ -18,9 +21,6 @@
 // MinusJacobian(x) · PlusJacobian(x) = I₆, Ceres' product J_ambient · PlusJacobian(x) is J_t
 // exactly, and ceres::GradientChecker agrees.
 namespace sirvio {
-
-constexpr int kPoseAmbientSize = 7;
-constexpr int kPoseTangentSize = 6;
 
 class PoseManifold final : public ceres::Manifold {
  public:
@@ -39,15 +39,6 @@ class PoseManifold final : public ceres::Manifold {
 Eigen::Matrix<double, 7, 6> posePlusJacobian(const double* x);
 // ∂(y ⊟ x)/∂y at y = x (6×7); the left inverse of posePlusJacobian(x).
 Eigen::Matrix<double, 6, 7> poseMinusJacobian(const double* x);
-
-// Views of a pose block; q is normalized on read, since Ceres line searches and numeric
-// checks may hand over slightly non-unit quaternions.
-inline Eigen::Vector3d posePosition(const double* x) { return Eigen::Vector3d(x[0], x[1], x[2]); }
-inline Eigen::Quaterniond poseQuaternion(const double* x) {
-  return Eigen::Quaterniond(x[6], x[3], x[4], x[5]).normalized();
-}
-// Writes [p, q.coeffs()] into a 7-double block.
-void setPose(const Eigen::Vector3d& p, const Eigen::Quaterniond& q, double* x);
 
 // x ⊞ δ and y ⊟ x on Eigen vectors, for tests and the marginalization prior.
 Eigen::Matrix<double, 7, 1> posePlus(const Eigen::Matrix<double, 7, 1>& x,

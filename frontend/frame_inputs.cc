@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/imu_intervals.h"
 #include "core/so3.h"
 
 namespace sirvio {
@@ -13,7 +14,7 @@ void FrameInputs::addImu(const ImuSample& sample) { imu_.push_back(sample); }
 
 void FrameInputs::addRange(const RangeSample& sample) { ranges_.push_back(sample); }
 
-std::optional<RangeSample> FrameInputs::rangeAt(double t) {
+std::optional<RangeSample> FrameInputs::takeRangeAt(double t) {
   while (!ranges_.empty() && ranges_.front().t < t - tolerance_) ranges_.pop_front();
   std::optional<RangeSample> best;
   for (const auto& r : ranges_) {
@@ -23,7 +24,7 @@ std::optional<RangeSample> FrameInputs::rangeAt(double t) {
   return best;
 }
 
-std::optional<Eigen::Quaterniond> FrameInputs::rotationSincePrevious(double t) {
+std::optional<Eigen::Quaterniond> FrameInputs::takeRotationSincePrevious(double t) {
   const std::optional<double> t0 = last_image_t_;
   last_image_t_ = t;
   if (!t0) return std::nullopt;
@@ -31,11 +32,9 @@ std::optional<Eigen::Quaterniond> FrameInputs::rotationSincePrevious(double t) {
   while (imu_.size() > 1 && imu_[1].t <= *t0) imu_.pop_front();
   if (imu_.empty() || imu_.front().t > *t0) return std::nullopt;
   Eigen::Matrix3d R_Iprev_Icurr = Eigen::Matrix3d::Identity();
-  for (size_t i = 0; i < imu_.size() && imu_[i].t < t; ++i) {
-    const double from = std::max(imu_[i].t, *t0);
-    const double to = (i + 1 < imu_.size()) ? std::min(imu_[i + 1].t, t) : t;
-    if (to > from) R_Iprev_Icurr = R_Iprev_Icurr * so3::Exp(imu_[i].gyro * (to - from));
-  }
+  forEachImuInterval(imu_, *t0, t, [&](const ImuSample& s, double dt) {
+    R_Iprev_Icurr = R_Iprev_Icurr * so3::Exp(s.gyro * dt);
+  });
   // The gyro must reach t, or the last part of the span would be guessed.
   if (imu_.back().t < t - 0.05) return std::nullopt;
   const Eigen::Matrix3d R_Cprev_Ccurr = R_IC_.transpose() * R_Iprev_Icurr * R_IC_;

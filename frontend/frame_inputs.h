@@ -22,11 +22,14 @@ class FrameInputs {
   void addImu(const ImuSample& sample);
   void addRange(const RangeSample& sample);
 
-  // The LRF reading nearest to t within the tolerance, if any; older readings are dropped.
-  std::optional<RangeSample> rangeAt(double t);
+  // The LRF reading nearest to t within the tolerance, if any. Consumes: readings older than
+  // t − tolerance are dropped, so ask in increasing t.
+  std::optional<RangeSample> takeRangeAt(double t);
   // R_prev_curr of the camera between the previous call's time and t, from the gyro held
-  // piecewise constant; nullopt on the first call or when the gyro does not cover the span.
-  std::optional<Eigen::Quaterniond> rotationSincePrevious(double t);
+  // piecewise constant (core/imu_intervals.h); nullopt on the first call or when the gyro
+  // does not cover the span. Consumes: t becomes the next call's start and samples before
+  // it are dropped, so call it once per image.
+  std::optional<Eigen::Quaterniond> takeRotationSincePrevious(double t);
 
  private:
   Eigen::Matrix3d R_IC_;

@@ -8,7 +8,7 @@
 #include "core/sensor_options.h"
 #include "sim/simulation.h"
 
-// Writes a simulation to disk as a EuRoC-layout dataset (ARCHITECTURE.md, "Dataset layout")
+// Writes a simulation to disk as a EuRoC-layout dataset (docs/architecture.md, "Dataset layout")
 // with core's DatasetWriter: imu0, lrf0, ground truth at IMU rate, and cam0 images (images
 // mode) or mav0/tracks0/data.csv written by FrameTracksWriter (features mode). Beside mav0/
 // it writes sim.yaml: the sensors and sim sections and the seed that reproduce the run.

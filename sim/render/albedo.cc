@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "sim/terrain/terrain_noise.h"
+#include "sim/terrain/value_noise.h"
 
 namespace sirvio::sim {
 namespace {

@@ -11,7 +11,7 @@
 #include <cstring>
 #include <limits>
 
-#include "sim/terrain/terrain_noise.h"
+#include "sim/terrain/value_noise.h"
 
 // The kernel (albedo_kernel_lanes.h) works on 16 pixels at a time in GCC vector types, one octave at a time over a
 // chunk of pixels; a pixel outside an octave's band gets weight 0 instead of a branch. It is

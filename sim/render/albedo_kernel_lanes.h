@@ -177,7 +177,7 @@ template <bool kGradient>
     const I ix = L.ix[j], iy = L.iy[j];
     const bool one_cell = oneCell(ix, iy);
     if (!(one_cell && cached && ix[0] == cached_x && iy[0] == cached_y)) {
-      // The four corners' hashes share their products (terrain_noise.h).
+      // The four corners' hashes share their products (value_noise.h).
       const U hx0 = (U)ix * noise::kHashX, hx1 = hx0 + noise::kHashX;
       const U hy0 = ((U)iy * noise::kHashY) ^ seed_term;
       const U hy1 = ((U)iy * noise::kHashY + noise::kHashY) ^ seed_term;

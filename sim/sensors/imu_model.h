@@ -8,7 +8,7 @@
 #include "core/types.h"
 #include "sim/sensors/simulation_seeds.h"
 
-// A discrete IMU from continuous-time densities (ARCHITECTURE.md "Defaults", MPU-9250):
+// A discrete IMU from continuous-time densities (docs/architecture.md, "Defaults": MPU-9250):
 // white noise of density σ has standard deviation σ/√Δt per sample, a bias random walk of
 // density σ_b steps by σ_b·√Δt per sample (Crassidis 2006; Kalibr's IMU noise model).
 namespace sirvio::sim {

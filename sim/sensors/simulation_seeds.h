@@ -4,9 +4,9 @@
 #include <random>
 #include <string_view>
 
-// One seeded generator per noise source (ARCHITECTURE.md): every source's seed is derived
-// from the run seed and the source's name, so adding a source never shifts the others' draws
-// and one run seed reproduces every byte.
+// One seeded generator per noise source (docs/architecture.md, "Conventions"): every
+// source's seed is derived from the run seed and the source's name, so adding a source never
+// shifts the others' draws and one run seed reproduces every byte.
 namespace sirvio::sim {
 
 // SplitMix64 finalizer (Steele, Lea, Flood, "Fast splittable pseudorandom number

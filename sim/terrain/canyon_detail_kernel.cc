@@ -10,7 +10,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "sim/terrain/terrain_noise.h"
+#include "sim/terrain/value_noise.h"
 
 namespace sirvio::sim::canyon_detail_kernel {
 namespace {

@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "core/error.h"
-#include "sim/terrain/terrain_noise.h"
+#include "sim/terrain/value_noise.h"
 
 namespace sirvio::sim {
 namespace {

@@ -22,7 +22,8 @@ TEST(AnchoredInverseDepth, PointInAnchorAndBack) {
   EXPECT_EQ(InverseDepthFeature(block).vector(), Eigen::Vector3d(0.1, 0.2, 0.3));
 }
 
-// p_W = p_WCa + R_WCa [α, β, 1]ᵀ/ρ (ARCHITECTURE.md), and featureFromWorldPoint inverts it.
+// p_W = p_WCa + R_WCa [α, β, 1]ᵀ/ρ (docs/architecture.md, "Conventions"), and
+// featureFromWorldPoint inverts it.
 TEST(AnchoredInverseDepth, WorldPointMatchesTheDefinitionAndRoundTrips) {
   std::mt19937_64 rng(11);
   for (int trial = 0; trial < 50; ++trial) {

@@ -69,8 +69,8 @@ const SimRun& simRun() {
       if (e.kind != sim::SimEvent::Kind::kImage) continue;
       const double t = e.image.t;
       // The stream delivers an image's range before the image itself.
-      const auto range = inputs.rangeAt(t);
-      const auto rotation = inputs.rotationSincePrevious(t);
+      const auto range = inputs.takeRangeAt(t);
+      const auto rotation = inputs.takeRotationSincePrevious(t);
       SimFrame f{t, stream.T_WC(t), tracker.track(e.image, range, rotation), {}};
       f.pixels = tracker.lastPixels();
       r.frames.push_back(std::move(f));

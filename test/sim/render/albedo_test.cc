@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "sim/render/albedo.h"
-#include "sim/terrain/terrain_noise.h"
+#include "sim/terrain/value_noise.h"
 
 namespace sirvio::sim {
 namespace {

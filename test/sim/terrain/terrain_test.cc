@@ -114,14 +114,20 @@ TEST(Heightfield, WallOccludesWhatLiesBehindIt) {
   EXPECT_NEAR((hit2->point - behind).norm(), 0.0, 1e-6);
 }
 
-// With sub-grid detail, intersect() is the first root of z(s) − h(s) to within centimetres:
-// the hit lies on the surface and dense sampling finds the ray above ground before it.
-TEST(Heightfield, DetailedIntersectionIsOnTheSurfaceAndFirst) {
+// A 4 km canyon on a 20 m grid: small enough to ray-cast densely.
+TerrainOptions smallCanyon() {
   TerrainOptions o;
   o.size_m = 4000.0;
   o.grid_spacing_m = 20.0;
   o.canyon_floor_half_width_m = 300.0;
   o.canyon_wall_width_m = 400.0;
+  return o;
+}
+
+// With sub-grid detail, intersect() is the first root of z(s) − h(s) to within centimetres:
+// the hit lies on the surface and dense sampling finds the ray above ground before it.
+TEST(Heightfield, DetailedIntersectionIsOnTheSurfaceAndFirst) {
+  TerrainOptions o = smallCanyon();
   o.plateau_height_m = 500.0;
   o.floor_height_m = -300.0;
   o.crater_density = 20.0;
@@ -143,11 +149,7 @@ TEST(Heightfield, DetailedIntersectionIsOnTheSurfaceAndFirst) {
 }
 
 TEST(Heightfield, RendererQueriesStayWithinAFootprintOfTheExactHit) {
-  TerrainOptions o;
-  o.size_m = 4000.0;
-  o.grid_spacing_m = 20.0;
-  o.canyon_floor_half_width_m = 300.0;
-  o.canyon_wall_width_m = 400.0;
+  TerrainOptions o = smallCanyon();
   const auto field = makeCanyonTerrain(o);
   const double footprint_per_metre = 1.0 / 320.0;  // a 640 px, 90° camera
   for (const auto& r : downwardRays(100, 600.0, 1200.0, 5)) {
