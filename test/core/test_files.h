@@ -1,7 +1,6 @@
 #pragma once
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -10,38 +9,14 @@
 #include <vector>
 
 #include "core/error.h"
+#include "test/support/temp_dir.h"
 
-// File helpers for the core tests: a per-test scratch folder, whole-file read/write, line
-// surgery, and a check that a call throws sirvio::Error with a given message.
+// File helpers for the core tests: whole-file read/write, line surgery, and a check that a
+// call throws sirvio::Error with a given message (the scratch folder TempDir is in
+// test/support/temp_dir.h).
 namespace sirvio::test {
 
 namespace fs = std::filesystem;
-
-// A fresh folder under the system temp dir, unique per test and process (CTest runs test
-// cases in parallel), removed at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            ("sirvio_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" +
-             std::to_string(::getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  const fs::path& path() const { return path_; }
-  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
 
 inline void writeFile(const fs::path& path, const std::string& text) {
   fs::create_directories(path.parent_path());

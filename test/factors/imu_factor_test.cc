@@ -1,7 +1,6 @@
 #include "factors/imu_factor.h"
 
 #include <ceres/ceres.h>
-#include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
 #include <iostream>
@@ -10,6 +9,7 @@
 #include "core/so3.h"
 #include "factors/pose_manifold.h"
 #include "test/factors/imu_motion.h"
+#include "test/support/gradient_check.h"
 #include "test/support/jacobian_check.h"
 
 namespace sirvio {
@@ -60,10 +60,10 @@ TEST(ImuFactor, ResidualIsZeroAtGroundTruth) {
     const double t0 = 1.0, t1 = 1.5;
     const auto pre = preintegrateMotion(m, t0, t1, m.b_g, m.b_a);
     const Vector15 r = imuResidual(*pre, m.at(t0), m.at(t1));
-    EXPECT_LT(r.head<3>().norm(), 1e-12);
-    EXPECT_LT(r.segment<3>(3).norm(), 1e-10);
-    EXPECT_LT(r.segment<3>(6).norm(), 1e-9);
-    EXPECT_LT(r.tail<6>().norm(), 1e-15);
+    EXPECT_LT(r.head<3>().norm(), test::kRoundOffRotation);
+    EXPECT_LT(r.segment<3>(3).norm(), test::kRoundOffVelocity);
+    EXPECT_LT(r.segment<3>(6).norm(), test::kRoundOffPosition);
+    EXPECT_EQ(r.tail<6>().cwiseAbs().maxCoeff(), 0.0);  // constant biases: b_j − b_i is exact
     // The whitened cost is zero as well.
     ImuCostFunction cost(pre);
     double pose_i[7], sb_i[9], pose_j[7], sb_j[9];
@@ -164,39 +164,12 @@ TEST(ImuFactor, JacobianPointersAreOptional) {
   EXPECT_TRUE((Jsj.block<3, 3>(3, 0).isApprox(RiT, 1e-15)));
 }
 
-// ceres::GradientChecker differentiates the cost numerically (Ridders) through PoseManifold.
-// Its own verdict is per entry and relative, which round-off-sized entries of a whitened
-// Jacobian (1e-14 next to 1e4, e.g. at tiny rotations) fail whatever the model; so its
-// Jacobians are compared block by block against the block's largest entry, as
-// expectJacobianNear does, and its strict verdict is required at generic states.
-::testing::AssertionResult gradientCheck(const ceres::CostFunction& cost,
-                                         const std::vector<const ceres::Manifold*>& manifolds,
-                                         const double* const* params, bool strict) {
-  ceres::NumericDiffOptions options;
-  options.ridders_relative_initial_step_size = 1e-4;
-  const ceres::GradientChecker checker(&cost, &manifolds, options);
-  ceres::GradientChecker::ProbeResults results;
-  const bool ceres_ok = checker.Probe(params, 1e-5, &results);
-  if (!results.return_value) return ::testing::AssertionFailure() << results.error_log;
-  for (size_t k = 0; k < results.local_jacobians.size(); ++k) {
-    const ceres::Matrix& J = results.local_jacobians[k];
-    const ceres::Matrix& N = results.local_numeric_jacobians[k];
-    const double scale = std::max(1.0, N.cwiseAbs().maxCoeff());
-    const double worst = (J - N).cwiseAbs().maxCoeff();
-    if (worst > 1e-6 * scale)
-      return ::testing::AssertionFailure() << "block " << k << ": worst |diff| " << worst
-                                           << " against scale " << scale << "\n"
-                                           << results.error_log;
-  }
-  if (strict && !ceres_ok) return ::testing::AssertionFailure() << results.error_log;
-  return ::testing::AssertionSuccess();
-}
-
+// ceres::GradientChecker through PoseManifold (test/support/gradient_check.h), its strict
+// entry-wise verdict required at generic states; at tiny rotations round-off-sized entries of
+// the whitened Jacobian fail it whatever the model, so there only the block-scaled check.
 TEST(ImuCostFunction, PassesCeresGradientChecker) {
   std::mt19937_64 rng(25);
-  const PoseManifold pose_manifold;
-  const std::vector<const ceres::Manifold*> manifolds{&pose_manifold, nullptr, &pose_manifold,
-                                                      nullptr};
+  const auto manifolds = test::poseManifolds({true, false, true, false});
   for (int trial = 0; trial < 20; ++trial) {
     const bool tiny = trial % 4 == 0;
     const ConstantRateMotion m = ConstantRateMotion::random(rng, tiny ? 1e-9 : 0.8);
@@ -205,8 +178,13 @@ TEST(ImuCostFunction, PassesCeresGradientChecker) {
     double pose_i[7], sb_i[9], pose_j[7], sb_j[9];
     navStateToBlocks(tiny ? m.at(0.0) : perturb(m.at(0.0), rng, 0.1), pose_i, sb_i);
     navStateToBlocks(tiny ? m.at(0.1) : perturb(m.at(0.1), rng, 0.1), pose_j, sb_j);
-    const double* params[4] = {pose_i, sb_i, pose_j, sb_j};
-    EXPECT_TRUE(gradientCheck(cost, manifolds, params, !tiny)) << "trial " << trial;
+    test::GradientCheckOptions options;
+    options.probe_precision = 1e-5;
+    options.initial_step = 1e-4;
+    options.strict = !tiny;
+    EXPECT_TRUE(
+        test::passesGradientChecker(cost, {pose_i, sb_i, pose_j, sb_j}, manifolds, options))
+        << "trial " << trial;
   }
 }
 

@@ -14,6 +14,15 @@
 // ΔR_k (f_k − b_a) = R_iᵀ (a_W − g) at every sample, the same constant as in continuous time.
 namespace sirvio::test {
 
+// Tolerances of the tests that integrate this motion exactly, where only round-off is left:
+// about 100 steps (0.5 s at 200 Hz) of a few ulps of each quantity's size (rotation ~1 rad,
+// ulp 2e-16; velocity ~60 m/s, ulp 1e-14; position ~5 km, ulp 1e-12; time sums ~1 s), with one
+// to two orders of magnitude of headroom. A wrong term of the model is orders larger.
+constexpr double kRoundOffRotation = 1e-12;  // rad
+constexpr double kRoundOffVelocity = 1e-10;  // m/s
+constexpr double kRoundOffPosition = 1e-9;   // m
+constexpr double kRoundOffTime = 1e-12;      // s
+
 struct ConstantRateMotion {
   Eigen::Quaterniond q0 = Eigen::Quaterniond::Identity();
   Eigen::Vector3d p0 = Eigen::Vector3d::Zero();

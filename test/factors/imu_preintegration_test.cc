@@ -9,6 +9,7 @@
 #include "core/so3.h"
 #include "test/factors/imu_motion.h"
 #include "test/support/jacobian_check.h"
+#include "test/support/random.h"
 
 namespace sirvio {
 namespace {
@@ -57,12 +58,12 @@ TEST(ImuPreintegration, ExactForNoiseFreeConstantRateMotion) {
     const double t0 = 0.3, t1 = 0.8;
     ImuPreintegration pre(ImuOptions(), m.g_W, m.b_g, m.b_a);
     pre.integrate(m.samples(t0, t1, 200.0), t0, t1);
-    EXPECT_NEAR(pre.deltaTime(), t1 - t0, 1e-12);
+    EXPECT_NEAR(pre.deltaTime(), t1 - t0, test::kRoundOffTime);
     const NavState truth = m.at(t1);
     const NavState pred = predict(pre, m.at(t0));
-    EXPECT_LT(rotationError(pred.q_WI, truth.q_WI), 1e-12);
-    EXPECT_LT((pred.v_WI - truth.v_WI).norm(), 1e-10);
-    EXPECT_LT((pred.p_WI - truth.p_WI).norm(), 1e-9);
+    EXPECT_LT(rotationError(pred.q_WI, truth.q_WI), test::kRoundOffRotation);
+    EXPECT_LT((pred.v_WI - truth.v_WI).norm(), test::kRoundOffVelocity);
+    EXPECT_LT((pred.p_WI - truth.p_WI).norm(), test::kRoundOffPosition);
   }
 }
 
@@ -89,9 +90,11 @@ TEST(ImuPreintegration, MatchesDirectWorldFrameIntegration) {
       s.v_WI += a_W * k.dt;
       s.q_WI = so3::plus(s.q_WI, (k.gyro - bg) * k.dt);
     }
-    EXPECT_LT(rotationError(pred.q_WI, s.q_WI), 1e-12);
-    EXPECT_LT((pred.v_WI - s.v_WI).norm(), 1e-10);
-    EXPECT_LT((pred.p_WI - s.p_WI).norm(), 1e-8);
+    // Two exact integrations in a different order of operations: round-off apart (position
+    // 10× looser: 200 steps at 12 km, twice the length and altitude of the exact tests).
+    EXPECT_LT(rotationError(pred.q_WI, s.q_WI), test::kRoundOffRotation);
+    EXPECT_LT((pred.v_WI - s.v_WI).norm(), test::kRoundOffVelocity);
+    EXPECT_LT((pred.p_WI - s.p_WI).norm(), 10 * test::kRoundOffPosition);
   }
 }
 
@@ -113,8 +116,8 @@ TEST(ImuPreintegration, BiasJacobiansMatchReintegration) {
   for (int trial = 0; trial < 20; ++trial) {
     // Every fourth case has a tiny body rate: Jr and Exp in their series branch.
     const auto samples = randomSamples(rng, 40, 0.005, trial % 4 == 0 ? 1e-8 : 1.5);
-    const Eigen::Vector3d bg = Eigen::Vector3d::Random() * 0.01;
-    const Eigen::Vector3d ba = Eigen::Vector3d::Random() * 0.1;
+    const Eigen::Vector3d bg = test::uniformVector<3>(rng, 0.01);
+    const Eigen::Vector3d ba = test::uniformVector<3>(rng, 0.1);
     const ImuPreintegration pre = preintegrate(samples, ImuOptions(), bg, ba);
     Eigen::Matrix<double, 9, 6> J = Eigen::Matrix<double, 9, 6>::Zero();
     J.block<3, 3>(0, 0) = pre.dR_dbg();
@@ -166,7 +169,7 @@ TEST(ImuPreintegration, PredictUsesTheBiasesOfStateI) {
   pre.integrate(m.samples(0.0, 0.1, 200.0), 0.0, 0.1);
   const NavState pred = pre.predict(m.at(0.0));
   const NavState truth = m.at(0.1);
-  EXPECT_NEAR(pred.t, 0.1, 1e-12);
+  EXPECT_NEAR(pred.t, 0.1, test::kRoundOffTime);
   // Second order in a 1e-3 rad/s bias change over 0.1 s.
   EXPECT_LT(rotationError(pred.q_WI, truth.q_WI), 1e-9);
   EXPECT_LT((pred.p_WI - truth.p_WI).norm(), 1e-8);
@@ -187,6 +190,8 @@ TEST(ImuPreintegration, RepropagatesOnlyPastTheThreshold) {
   EXPECT_NE(pre.revision(), rev);
   const ImuPreintegration fresh = preintegrate(samples, ImuOptions(), big_bg, ba);
   EXPECT_EQ(pre.gyroBiasLin(), big_bg);
+  // The same samples through the same arithmetic: equal to within a few ulps of each
+  // quantity (ΔR, Δp and the Jacobians are O(1) or smaller; the covariance is far smaller).
   EXPECT_LT((pre.deltaR() - fresh.deltaR()).norm(), 1e-15);
   EXPECT_LT((pre.deltaP() - fresh.deltaP()).norm(), 1e-15);
   EXPECT_LT((pre.covariance() - fresh.covariance()).norm(), 1e-20);
@@ -201,7 +206,7 @@ TEST(ImuPreintegration, StreamWindowIsClippedToItsEnds) {
   const auto samples = m.samples(0.0, 1.0, 200.0);
   ImuPreintegration pre(ImuOptions(), m.g_W, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
   pre.integrate(samples, 0.0123, 0.4567);  // both ends between samples
-  EXPECT_NEAR(pre.deltaTime(), 0.4567 - 0.0123, 1e-12);
+  EXPECT_NEAR(pre.deltaTime(), 0.4567 - 0.0123, test::kRoundOffTime);
   // The same as holding sample 2 (t = 0.01) from 0.0123 and sample 91 (t = 0.455) to 0.4567.
   ImuPreintegration manual(ImuOptions(), m.g_W, Eigen::Vector3d::Zero(),
                            Eigen::Vector3d::Zero());
@@ -210,6 +215,7 @@ TEST(ImuPreintegration, StreamWindowIsClippedToItsEnds) {
     manual.integrate(samples[k].gyro, samples[k].accel, samples[k + 1].t - samples[k].t);
   manual.integrate(samples[91].gyro, samples[91].accel, 0.4567 - 0.455);
   EXPECT_EQ(pre.samples().size(), manual.samples().size());
+  // The same steps; only the clipped lengths' round-off differs (deltas are O(1)).
   EXPECT_LT((pre.deltaP() - manual.deltaP()).norm(), 1e-12);
   EXPECT_LT((pre.deltaV() - manual.deltaV()).norm(), 1e-12);
   EXPECT_LT((pre.deltaR() - manual.deltaR()).norm(), 1e-12);
@@ -217,7 +223,7 @@ TEST(ImuPreintegration, StreamWindowIsClippedToItsEnds) {
   ImuPreintegration aligned(ImuOptions(), m.g_W, Eigen::Vector3d::Zero(),
                             Eigen::Vector3d::Zero());
   aligned.integrate(samples, 0.1, 0.4);
-  EXPECT_LT((predict(aligned, m.at(0.1)).p_WI - m.at(0.4).p_WI).norm(), 1e-9);
+  EXPECT_LT((predict(aligned, m.at(0.1)).p_WI - m.at(0.4).p_WI).norm(), test::kRoundOffPosition);
 }
 
 TEST(ImuPreintegration, RejectsBadInput) {

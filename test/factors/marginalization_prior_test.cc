@@ -1,7 +1,6 @@
 #include "factors/marginalization_prior.h"
 
 #include <ceres/ceres.h>
-#include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
 #include <random>
@@ -10,7 +9,9 @@
 #include "factors/imu_factor.h"
 #include "factors/pose_manifold.h"
 #include "test/factors/imu_motion.h"
+#include "test/support/gradient_check.h"
 #include "test/support/jacobian_check.h"
+#include "test/support/random.h"
 
 namespace sirvio {
 namespace {
@@ -116,7 +117,7 @@ TEST(MarginalizationPrior, LinearGaussianMarginalIsExact) {
 
     // Marginalize block 0, linearized at an arbitrary point (the problem is linear).
     std::vector<Eigen::Vector2d> x(4);
-    for (auto& v : x) v = Eigen::Vector2d::Random() * 10.0;
+    for (auto& v : x) v = test::uniformVector<2>(rng, 10.0);
     MarginalizationBuilder builder;
     for (int b = 0; b < 4; ++b) builder.addBlock(PriorBlock::euclidean(2), x[b].data(), b == 0);
     for (const auto& f : factors)
@@ -283,8 +284,8 @@ TEST(MarginalizationPrior, JacobiansMatchCentralDifferences) {
     Eigen::Matrix<double, 6, 1> d;
     for (int i = 0; i < 6; ++i) d[i] = (tiny ? 1e-9 : 0.5) * n(rng);
     pose_x = posePlus(pose_lin, d);
-    const Eigen::VectorXd e_lin = Eigen::VectorXd::Random(3), e_x = Eigen::VectorXd::Random(3);
-    const Eigen::VectorXd m_lin = Eigen::VectorXd::Random(6);
+    const Eigen::VectorXd e_lin = test::uniformVector<3>(rng), e_x = test::uniformVector<3>(rng);
+    const Eigen::VectorXd m_lin = test::uniformVector<6>(rng);
     const MarginalizationPrior prior(
         {PriorBlock::euclidean(6), PriorBlock::pose(), PriorBlock::euclidean(3)},
         {true, false, false}, {m_lin, pose_lin, e_lin}, A.transpose() * A, A.transpose() * r);
@@ -304,19 +305,11 @@ TEST(MarginalizationPrior, JacobiansMatchCentralDifferences) {
     // The Ceres wrapper against ceres::GradientChecker through PoseManifold.
     auto shared = std::make_shared<MarginalizationPrior>(prior);
     const MarginalizationPriorCost cost(shared);
-    const PoseManifold manifold;
-    const std::vector<const ceres::Manifold*> manifolds{&manifold, nullptr};
-    ceres::NumericDiffOptions options;
-    options.ridders_relative_initial_step_size = 1e-4;
-    const ceres::GradientChecker checker(&cost, &manifolds, options);
-    ceres::GradientChecker::ProbeResults results;
-    const double* params[2] = {pose_x.data(), e_x.data()};
-    checker.Probe(params, 1e-6, &results);
-    for (int k = 0; k < 2; ++k) {
-      const double scale = std::max(1.0, results.local_numeric_jacobians[k].cwiseAbs().maxCoeff());
-      EXPECT_LT((results.local_jacobians[k] - results.local_numeric_jacobians[k])
-                    .cwiseAbs().maxCoeff(), 1e-6 * scale) << results.error_log;
-    }
+    test::GradientCheckOptions options;
+    options.initial_step = 1e-4;
+    options.strict = true;
+    EXPECT_TRUE(test::passesGradientChecker(cost, {pose_x.data(), e_x.data()},
+                                            test::poseManifolds({true, false}), options));
   }
 }
 

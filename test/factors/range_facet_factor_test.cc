@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
+#include <stdexcept>
+#include <string>
 
 #include "test/factors/visual_test_scene.h"
 
@@ -40,7 +42,7 @@ struct Scene {
 };
 
 Scene makeScene(std::mt19937_64& rng, Case c) {
-  for (;;) {
+  for (int draw = 0; draw < test::kMaxSceneDraws; ++draw) {
     Scene s;
     const double altitude = c == Case::kFarPoints ? uniform(rng, 5e4, 2e5) : uniform(rng, 200, 12000);
     s.depth_scale = altitude;
@@ -95,6 +97,8 @@ Scene makeScene(std::mt19937_64& rng, Case c) {
     }
     if (visible && s.range > 0.0) return s;
   }
+  throw std::runtime_error(std::string("no usable facet scene in kMaxSceneDraws draws: ") +
+                           name(c));
 }
 
 // The intersection by solving o + t·d = P1 + u·e1 + v·e2 for (t, u, v) directly.
@@ -318,7 +322,7 @@ TEST(RangeFacetFactor, CeresWrapperIsWhitenedAndPassesGradientChecker) {
         const Eigen::Vector3d f = s.vertices[i].feature.vector();
         storage.push_back({f[0], f[1], f[2]});
       }
-      std::vector<double*> params;
+      std::vector<const double*> params;
       std::vector<bool> is_pose;
       for (size_t b = 0; b < storage.size(); ++b) {
         params.push_back(storage[b].data());
@@ -327,7 +331,8 @@ TEST(RangeFacetFactor, CeresWrapperIsWhitenedAndPassesGradientChecker) {
       double residual;
       ASSERT_TRUE(cost.Evaluate(params.data(), &residual, nullptr));
       EXPECT_NEAR(residual, 2.0 / sigma, 1e-8 * s.range);
-      EXPECT_TRUE(test::passesGradientChecker(cost, params, is_pose))
+      EXPECT_TRUE(test::passesGradientChecker(cost, params, test::poseManifolds(is_pose),
+                                              test::visualGradientCheck()))
           << "layout " << layout[0] << layout[1] << layout[2];
     }
   }

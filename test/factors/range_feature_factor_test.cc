@@ -178,7 +178,8 @@ TEST(RangeFeatureFactor, CeresWrapperIsWhitenedAndPassesGradientChecker) {
     double r;
     rangeFeatureResidual(range, InverseDepthFeature(feature), beam, &r);
     EXPECT_NEAR(residual, r / sigma, 1e-12 * range);
-    EXPECT_TRUE(test::passesGradientChecker(cost, {feature}, {false}));
+    EXPECT_TRUE(test::passesGradientChecker(cost, {feature}, {nullptr},
+                                            test::visualGradientCheck()));
   }
 }
 

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <stdexcept>
+#include <string>
 
 #include "test/factors/visual_test_scene.h"
 
@@ -53,7 +55,7 @@ bool projectDirect(const Scene& s, Eigen::Vector2d* z) {
 }
 
 Scene makeScene(std::mt19937_64& rng, Case c) {
-  for (;;) {
+  for (int draw = 0; draw < test::kMaxSceneDraws; ++draw) {
     Scene s;
     const double altitude = uniform(rng, 200, 12000);
     s.T_IC = test::randomExtrinsics(rng);
@@ -82,6 +84,8 @@ Scene makeScene(std::mt19937_64& rng, Case c) {
     }
     if (projectDirect(s, &s.z)) return s;
   }
+  throw std::runtime_error(std::string("no usable reprojection scene in kMaxSceneDraws draws: ") +
+                           name(c));
 }
 
 TEST(ReprojectionFactor, ResidualIsZeroAtTheTruthAndMatchesDirectProjection) {
@@ -242,16 +246,19 @@ TEST(ReprojectionFactor, CeresWrappersAreWhitenedAndPassGradientChecker) {
       reprojectionResidual(z, s.f, s.T_WIa, s.T_WIj, s.T_IC, &r);
       EXPECT_LT((Eigen::Vector2d(residual[0], residual[1]) - r / sigma).norm(), 1e-9);
       EXPECT_TRUE(test::passesGradientChecker(cost, {a.data(), j.data(), feature},
-                                              {true, true, false}))
+                                              test::poseManifolds({true, true, false}),
+                                              test::visualGradientCheck()))
           << name(c);
 
       const ReprojectionExtrinsicsCostFunction cost_x(z, sigma);
       EXPECT_TRUE(test::passesGradientChecker(cost_x, {a.data(), j.data(), feature, x.data()},
-                                              {true, true, false, true}))
+                                              test::poseManifolds({true, true, false, true}),
+                                              test::visualGradientCheck()))
           << name(c);
 
       const AnchorReprojectionCostFunction cost_anchor(z, sigma);
-      EXPECT_TRUE(test::passesGradientChecker(cost_anchor, {feature}, {false}));
+      EXPECT_TRUE(test::passesGradientChecker(cost_anchor, {feature}, {nullptr},
+                                              test::visualGradientCheck()));
     }
   }
 }

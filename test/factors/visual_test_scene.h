@@ -1,7 +1,5 @@
 #pragma once
 
-#include <ceres/gradient_checker.h>
-#include <ceres/manifold.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -13,11 +11,13 @@
 #include "core/so3.h"
 #include "factors/anchored_inverse_depth.h"
 #include "factors/pose_manifold.h"
+#include "test/support/gradient_check.h"
 #include "test/support/jacobian_check.h"
+#include "test/support/random.h"
 
 // Shared scene helpers for the visual factor tests: a descending helicopter whose camera looks
-// down (Mars descent geometry, ARCHITECTURE.md), perturbations matching the pose manifold, and
-// a column-scaled wrapper around expectJacobianNear.
+// down (Mars descent geometry, docs/architecture.md), perturbations matching the pose
+// manifold, and a column-scaled use of jacobianNear.
 namespace sirvio::test {
 
 using Vector6 = Eigen::Matrix<double, 6, 1>;
@@ -27,8 +27,7 @@ inline double uniform(std::mt19937_64& rng, double lo, double hi) {
 }
 
 inline Eigen::Vector3d randomVector(std::mt19937_64& rng, double scale) {
-  return Eigen::Vector3d(uniform(rng, -scale, scale), uniform(rng, -scale, scale),
-                         uniform(rng, -scale, scale));
+  return uniformVector<3>(rng, scale);
 }
 
 // A rotation by an angle of at most max_angle about a random axis.
@@ -92,61 +91,16 @@ inline ::testing::AssertionResult scaledJacobianNear(const Eigen::MatrixXd& J,
                       static_cast<int>(scales.size()), rel_tol);
 }
 
-// Runs ceres::GradientChecker with PoseManifold on the blocks flagged in is_pose.
-//
-// Two adjustments to its defaults. Its Ridders differentiation starts at
-// max(|x|, initial_step)·initial_step·2⁵ per coordinate; the default 1e-2 would step ρ = 1e-3
-// to −0.3, behind the anchor, so the tests start it far smaller. And its entry-wise relative
-// test fails on entries that are structurally ~0 (a tiny rotation makes some exactly 1e-10),
-// (or a whole block: a pose shared by beam and facet moves both rigidly), where only
-// round-off is compared; so an entry-wise failure is re-judged against relative_precision ·
-// (the largest entry of the whole Jacobian). The entry-wise relative accuracy of small
-// columns is what the column-scaled model tests check.
-inline ::testing::AssertionResult passesGradientChecker(
-    const ceres::CostFunction& cost, const std::vector<double*>& blocks,
-    const std::vector<bool>& is_pose, double relative_precision = 1e-6,
-    double initial_step = 1e-7) {
-  static const PoseManifold pose_manifold;
-  std::vector<const ceres::Manifold*> manifolds;
-  for (bool pose : is_pose) manifolds.push_back(pose ? &pose_manifold : nullptr);
-  ceres::NumericDiffOptions options;
-  options.ridders_relative_initial_step_size = initial_step;
-  ceres::GradientChecker checker(&cost, &manifolds, options);
-  ceres::GradientChecker::ProbeResults results;
-  if (checker.Probe(blocks.data(), relative_precision, &results)) {
-    return ::testing::AssertionSuccess();
-  }
-  if (!results.return_value || results.local_numeric_jacobians.size() != blocks.size()) {
-    return ::testing::AssertionFailure() << results.error_log;
-  }
-  // Probe also fails when the residual differs with and without Jacobians; rule that out.
-  std::vector<double> r_plain(cost.num_residuals()), r_with(cost.num_residuals());
-  std::vector<std::vector<double>> J(blocks.size());
-  std::vector<double*> J_ptr;
-  for (size_t b = 0; b < blocks.size(); ++b) {
-    J[b].resize(cost.num_residuals() * cost.parameter_block_sizes()[b]);
-    J_ptr.push_back(J[b].data());
-  }
-  if (!cost.Evaluate(blocks.data(), r_plain.data(), nullptr) ||
-      !cost.Evaluate(blocks.data(), r_with.data(), J_ptr.data()) || r_plain != r_with) {
-    return ::testing::AssertionFailure() << "residual differs with Jacobians\n"
-                                         << results.error_log;
-  }
-  double scale = 0.0;
-  for (const auto& numeric : results.local_numeric_jacobians) {
-    scale = std::max(scale, numeric.cwiseAbs().maxCoeff());
-  }
-  for (size_t b = 0; b < blocks.size(); ++b) {
-    const auto& numeric = results.local_numeric_jacobians[b];
-    const double worst = (results.local_jacobians[b] - numeric).cwiseAbs().maxCoeff();
-    if (worst > relative_precision * scale) {
-      return ::testing::AssertionFailure()
-             << "block " << b << ": worst |diff| " << worst << " > " << relative_precision
-             << " x " << scale << "\n"
-             << results.error_log;
-    }
-  }
-  return ::testing::AssertionSuccess();
+// Scene builders draw again when a draw is unusable (a point behind a camera); so many draws
+// failing in a row means the builder is broken, and it throws, which fails the test.
+constexpr int kMaxSceneDraws = 100;
+
+// GradientChecker options of the visual factors: a pose shared by beam and facet moves both
+// rigidly, so a whole block can be round-off; judge every block against the whole Jacobian.
+inline GradientCheckOptions visualGradientCheck() {
+  GradientCheckOptions o;
+  o.whole_jacobian_scale = true;
+  return o;
 }
 
 }  // namespace sirvio::test

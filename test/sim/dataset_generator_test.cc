@@ -1,7 +1,6 @@
 #include "sim/dataset_generator.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -14,6 +13,7 @@
 #include "core/error.h"
 #include "core/tracks_io.h"
 #include "test/support/analytic_terrain.h"
+#include "test/support/temp_dir.h"
 
 namespace sirvio::sim {
 namespace {
@@ -23,14 +23,6 @@ using testing::PlaneTerrain;
 
 class DatasetGeneratorTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    root_ = fs::temp_directory_path() /
-            ("sirvio_sim_gen_" + std::to_string(::getpid()) + "_" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(root_);
-    fs::create_directories(root_);
-  }
-  void TearDown() override { fs::remove_all(root_); }
 
   static SimOptions options(const std::string& mode, double duration) {
     SimOptions o;
@@ -61,7 +53,8 @@ class DatasetGeneratorTest : public ::testing::Test {
     return out;
   }
 
-  fs::path root_;
+  const test::TempDir tmp_;
+  const fs::path root_ = tmp_.path();
 };
 
 TEST_F(DatasetGeneratorTest, FeatureModeWritesAReadableDatasetAndTracks) {

@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "sim/terrain/dtm_terrain.h"
 #include "sim/terrain/terrain_factory.h"
+#include "test/support/temp_dir.h"
 
 namespace sirvio::sim {
 namespace {
@@ -25,13 +26,6 @@ constexpr float kHiriseNodata = -3.4028226550889045e+38f;
 // The test surface in projected coordinates relative to the raster's centre: a plane plus a
 // bump, so that bilinear interpolation between posts is exact only on the plane part.
 double surface(double e, double n) { return 1500.0 + 0.2 * e - 0.1 * n; }
-
-fs::path tempDir() {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("sirvio_dtm_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
-  fs::create_directories(dir);
-  return dir;
-}
 
 // Row r, column c of a north-up raster whose centre is at (0, 0): pixel-centre coordinates.
 double eastOf(int c) { return (c - 0.5 * (kW - 1)) * kSpacing; }
@@ -138,7 +132,8 @@ void expectSurface(const DtmTerrain& dtm, int hole_r, int hole_c) {
 }
 
 TEST(DtmTerrain, GeoTiffRoundTrip) {
-  const fs::path path = tempDir() / "dtm.tif";
+  const test::TempDir dir;
+  const fs::path path = dir.path() / "dtm.tif";
   writeGeoTiff(path, "metre");
   TerrainOptions o;
   o.type = "dtm";
@@ -153,11 +148,11 @@ TEST(DtmTerrain, GeoTiffRoundTrip) {
   o.dtm_center = false;
   const auto raw = DtmTerrain::load(o);
   EXPECT_NEAR(raw->height(1e6 + 3.0, 2e6 - 2.0), surface(3.0, -2.0), 1e-3);
-  fs::remove_all(path.parent_path());
 }
 
 TEST(DtmTerrain, KilometreUnitsAreScaledAndOthersRejected) {
-  const fs::path dir = tempDir();
+  const test::TempDir tmp;
+  const fs::path& dir = tmp.path();
   writeGeoTiff(dir / "km.tif", "km");
   TerrainOptions o;
   o.type = "dtm";
@@ -172,18 +167,17 @@ TEST(DtmTerrain, KilometreUnitsAreScaledAndOthersRejected) {
     EXPECT_EQ(e.file(), o.dtm_path);
     EXPECT_NE(e.reason().find("furlong"), std::string::npos);
   }
-  fs::remove_all(dir);
 }
 
 TEST(DtmTerrain, Pds3RoundTrip) {
-  const fs::path path = tempDir() / "DTEEC_TEST.IMG";
+  const test::TempDir dir;
+  const fs::path path = dir.path() / "DTEEC_TEST.IMG";
   writePds3(path);
   TerrainOptions o;
   o.type = "dtm";
   o.dtm_path = path.string();
   const auto dtm = DtmTerrain::load(o);
   expectSurface(*dtm, 3, 30);
-  fs::remove_all(path.parent_path());
 }
 
 TEST(DtmTerrain, MissingOrUnreadableFileNamesTheFile) {
@@ -197,7 +191,8 @@ TEST(DtmTerrain, MissingOrUnreadableFileNamesTheFile) {
     EXPECT_EQ(e.file(), o.dtm_path);
     EXPECT_NE(e.reason().find("not found"), std::string::npos);
   }
-  const fs::path junk = tempDir() / "junk.tif";
+  const test::TempDir dir;
+  const fs::path junk = dir.path() / "junk.tif";
   std::ofstream(junk) << "this is not a raster";
   o.dtm_path = junk.string();
   try {
@@ -208,7 +203,6 @@ TEST(DtmTerrain, MissingOrUnreadableFileNamesTheFile) {
   }
   o.dtm_path.clear();
   EXPECT_THROW(makeTerrain(o), Error);
-  fs::remove_all(junk.parent_path());
 }
 
 }  // namespace
