@@ -10,6 +10,10 @@
 namespace sirvio {
 namespace {
 
+// Tolerances: rotations, quaternions and their products here are O(1), so 1e-15 to 1e-14 is
+// a few ulps (2.2e-16) of one operation and 1e-13 to 1e-12 a short chain of them; Log loses
+// digits near π (as ε / sin θ) and Jr⁻¹ grows there, hence 1e-10 for Log and Jr·Jr⁻¹.
+
 Eigen::Vector3d randomAxisAngle(std::mt19937& rng, double max_angle) {
   std::normal_distribution<double> n(0.0, 1.0);
   std::uniform_real_distribution<double> u(0.0, max_angle);
