@@ -29,9 +29,9 @@
 #include "core/tracks_io.h"
 #include "frontend/feature_tracker.h"
 #include "frontend/frame_inputs.h"
+#include "sim/render/terrain_renderer.h"
 #include "sim/simulation.h"
 #include "sim/terrain/terrain_factory.h"
-#include "sim/render/terrain_renderer.h"
 #include "sim/track_truth.h"
 
 DEFINE_string(dataset, "", "dataset folder (SEQ or SEQ/mav0)");

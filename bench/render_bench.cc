@@ -5,10 +5,10 @@
 #include <memory>
 
 #include "core/sensor_options.h"
-#include "sim/terrain/terrain_factory.h"
 #include "sim/render/terrain_renderer.h"
 #include "sim/render/terrain_view_mesh.h"
 #include "sim/render/triangle_rasterizer.h"
+#include "sim/terrain/terrain_factory.h"
 
 namespace {
 

@@ -5,8 +5,8 @@
 #include <utility>
 
 #include "core/error.h"
-#include "sim/terrain/terrain_factory.h"
 #include "sim/render/terrain_renderer.h"
+#include "sim/terrain/terrain_factory.h"
 
 namespace sirvio::sim {
 

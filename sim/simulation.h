@@ -10,14 +10,14 @@
 #include "core/sensor_options.h"
 #include "core/time.h"
 #include "core/types.h"
+#include "sim/render/render_options.h"
 #include "sim/sensors/feature_track_simulator.h"
 #include "sim/sensors/image_noise.h"
 #include "sim/sensors/imu_model.h"
 #include "sim/sensors/lrf_model.h"
-#include "sim/render/render_options.h"
+#include "sim/sensors/trajectory.h"
 #include "sim/terrain/terrain.h"
 #include "sim/terrain/terrain_options.h"
-#include "sim/sensors/trajectory.h"
 
 namespace sirvio::sim {
 

@@ -12,8 +12,8 @@
 #include "core/config.h"
 #include "frontend/feature_tracker.h"
 #include "frontend/frame_inputs.h"
-#include "sim/simulation.h"
 #include "sim/render/terrain_renderer.h"
+#include "sim/simulation.h"
 
 namespace sirvio {
 namespace {

@@ -7,10 +7,10 @@
 
 #include "core/error.h"
 #include "core/sensor_options.h"
+#include "sim/render/terrain_renderer.h"
 #include "sim/terrain/canyon_terrain.h"
 #include "sim/terrain/flat_terrain.h"
 #include "sim/terrain/terrain_factory.h"
-#include "sim/render/terrain_renderer.h"
 #include "test/support/sim_test_scenes.h"
 
 namespace sirvio::sim {
