@@ -10,6 +10,7 @@ option(SIRVIO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(SIRVIO_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
 option(SIRVIO_BUILD_TESTS "Build the GoogleTest suites in test/" ON)
 option(SIRVIO_ASSERTIONS "Keep assert() and Eigen's checks in Release builds" ON)
+option(SIRVIO_FUZZ "Build the libFuzzer harnesses of test/fuzz (clang; ASan and UBSan)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -30,6 +31,19 @@ if(SIRVIO_SANITIZE)
   # aligned allocator, while Debian's prebuilt libceres allocates the plain way: matrices that
   # cross the library boundary (ceres::GradientChecker's results) would then be freed with the
   # wrong allocator. glibc's malloc is 16-byte aligned on x86-64, so keep Eigen's normal path.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+
+# libFuzzer needs clang. Every library gets the coverage instrumentation and the sanitizers;
+# only the harnesses link the fuzzer's main (test/fuzz/CMakeLists.txt).
+if(SIRVIO_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SIRVIO_FUZZ needs clang (CXX=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+  # As for SIRVIO_SANITIZE: Eigen keeps its normal allocation path across library boundaries.
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 

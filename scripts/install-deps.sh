@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs with apt only the Debian packages sirvio needs that are missing.
 # Idempotent: when everything is present it changes nothing and runs no apt-get update.
+#   --fuzz  also clang and libFuzzer for `make fuzz` (test/fuzz), which `make test` does not need.
 set -euo pipefail
 
 packages=(
@@ -10,6 +11,15 @@ packages=(
   libgdal-dev libgtest-dev libbenchmark-dev
   python3-matplotlib
 )
+# libclang-rt-14-dev holds the fuzzer and sanitizer runtimes clang links with -fsanitize.
+fuzz_packages=(clang-14 libfuzzer-14-dev libclang-rt-14-dev)
+
+for arg in "$@"; do
+  case "$arg" in
+    --fuzz) packages+=("${fuzz_packages[@]}") ;;
+    *) echo "install-deps: unknown option $arg (known: --fuzz)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${packages[@]}"; do

@@ -2,6 +2,7 @@
 
 #include <cpl_conv.h>
 #include <cpl_error.h>
+#include <cpl_vsi.h>
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
 
@@ -9,7 +10,6 @@
 #include <cctype>
 #include <cmath>
 #include <deque>
-#include <filesystem>
 #include <mutex>
 
 #include "core/error.h"
@@ -51,9 +51,13 @@ bool DtmTerrain::isValid(double x, double y) const {
 std::shared_ptr<const DtmTerrain> DtmTerrain::load(const TerrainOptions& options) {
   const std::string& path = options.dtm_path;
   if (path.empty()) throw Error("", 0, "sim.terrain.dtm_path: empty (type dtm needs a raster file)");
-  if (!std::filesystem::is_regular_file(path)) throw Error(path, 0, "DTM file not found");
   static std::once_flag registered;
   std::call_once(registered, [] { GDALAllRegister(); });
+  // Through GDAL's file layer, so that its virtual files (/vsimem/, /vsizip/) load too.
+  VSIStatBufL stat;
+  if (VSIStatExL(path.c_str(), &stat, VSI_STAT_EXISTS_FLAG | VSI_STAT_NATURE_FLAG) != 0 ||
+      !VSI_ISREG(stat.st_mode))
+    throw Error(path, 0, "DTM file not found");
 
   CPLErrorReset();
   CPLPushErrorHandler(CPLQuietErrorHandler);

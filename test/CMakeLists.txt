@@ -11,3 +11,6 @@ foreach(module core frontend factors backend_ekf backend_sliding sim eval apps)
     add_subdirectory(${module})
   endif()
 endforeach()
+
+# Harnesses for every reader: libFuzzer programs with SIRVIO_FUZZ, otherwise replay tests.
+add_subdirectory(fuzz)
