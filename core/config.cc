@@ -11,6 +11,15 @@
 namespace sirvio {
 namespace {
 
+// A map key as text. yaml-cpp lets a key be a list or a map ("? [a, b]: 1"), which no
+// setting has; as<std::string>() would throw its own exception for it.
+std::string keyText(const YAML::Node& key, const std::string& file, const std::string& where) {
+  if (!key.IsScalar())
+    throw Error(file, key.Mark().line + 1,
+                (where.empty() ? std::string() : where + ": ") + "a key must be a plain name");
+  return key.Scalar();
+}
+
 std::string numberText(double v) {
   std::ostringstream s;
   s << std::setprecision(17) << v;
@@ -174,7 +183,7 @@ void ConfigReader::field(const char* key, Eigen::Isometry3d& value, const char*,
 void ConfigReader::rejectUnknownKeys() const {
   std::set<std::string> seen;
   for (const auto& item : node_) {
-    const std::string key = item.first.as<std::string>();
+    const std::string key = keyText(item.first, file_, path_);
     // yaml-cpp keeps both entries of a repeated key and looks up the first: refuse it, or
     // the second value would be silently ignored.
     if (!seen.insert(key).second)
@@ -223,7 +232,7 @@ ConfigFile::ConfigFile(YAML::Node root, std::string file)
   const auto& known = knownSections();
   std::set<std::string> seen;
   for (const auto& item : root_) {
-    const std::string key = item.first.as<std::string>();
+    const std::string key = keyText(item.first, file_, "");
     if (!seen.insert(key).second)
       throw Error(file_, item.first.Mark().line + 1, "duplicate section '" + key + "'");
     if (std::find(known.begin(), known.end(), key) == known.end()) {

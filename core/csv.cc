@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "core/time.h"
 
 namespace sirvio::csv {
 namespace {
@@ -101,6 +102,23 @@ uint64_t Reader::uint64At(size_t i, const char* name) const {
   if (s.empty() || ec != std::errc() || end != s.data() + s.size())
     fail(std::string(name) + ": expected a non-negative integer, got " + quoted(s));
   return value;
+}
+
+int64_t Reader::timestampAt(size_t i) const {
+  const int64_t ns = int64At(i, "timestamp");
+  if (ns > kMaxTimestampNs || ns < -kMaxTimestampNs)
+    fail("timestamp " + std::to_string(ns) + " ns lies beyond +-2^62 ns");
+  return ns;
+}
+
+void Reader::expectAfter(int64_t ns, int64_t previous) const {
+  if (ns == previous) fail("duplicate timestamp " + std::to_string(ns));
+  if (ns < previous)
+    fail("timestamp " + std::to_string(ns) + " goes back in time (previous " +
+         std::to_string(previous) + ")");
+  if (!(toSeconds(ns) > toSeconds(previous)))
+    fail("timestamp " + std::to_string(ns) + " is the same time in seconds as the previous " +
+         std::to_string(previous) + " (a double holds about 0.2 us at these stamps)");
 }
 
 double Reader::anyDoubleAt(size_t i, const char* name) const {

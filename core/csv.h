@@ -37,6 +37,11 @@ class Reader {
   // An integer field, no sign other than '-', no fraction.
   int64_t int64At(size_t i, const char* name) const;
   uint64_t uint64At(size_t i, const char* name) const;
+  // A timestamp in integer nanoseconds, |ns| <= kMaxTimestampNs (core/time.h).
+  int64_t timestampAt(size_t i) const;
+  // Throws unless ns comes after previous both as integers and in seconds: at Unix-epoch
+  // stamps a double holds about 0.2 µs, so two stamps 100 ns apart would be one time.
+  void expectAfter(int64_t ns, int64_t previous) const;
   // A finite number.
   double doubleAt(size_t i, const char* name) const;
   // A number that may be nan or inf (estimates of a diverged filter).

@@ -34,13 +34,9 @@ std::string requireFile(const fs::path& file) {
   return file.string();
 }
 
-// Strictly increasing timestamps per stream, checked as integers (no rounding).
+// Strictly increasing timestamps per stream, as integers and in seconds (csv::Reader::expectAfter).
 void checkIncreasing(const csv::Reader& in, int64_t ns, const std::vector<int64_t>& previous) {
-  if (previous.empty() || ns > previous.back()) return;
-  in.fail(ns == previous.back()
-              ? "duplicate timestamp " + std::to_string(ns)
-              : "timestamp " + std::to_string(ns) + " goes back in time (previous " +
-                    std::to_string(previous.back()) + ")");
+  if (!previous.empty()) in.expectAfter(ns, previous.back());
 }
 
 Eigen::Vector3d vector3At(const csv::Reader& in, size_t first, const char* name) {
@@ -70,7 +66,7 @@ struct DatasetReader::Impl {
     csv::Reader in(path);
     while (in.next()) {
       in.expectColumns(7);
-      const int64_t ns = in.int64At(0, "timestamp");
+      const int64_t ns = in.timestampAt(0);
       checkIncreasing(in, ns, imu_ns);
       ImuSample s;
       s.t = toSeconds(ns);
@@ -85,7 +81,7 @@ struct DatasetReader::Impl {
     csv::Reader in(path);
     while (in.next()) {
       in.expectColumns(2);
-      const int64_t ns = in.int64At(0, "timestamp");
+      const int64_t ns = in.timestampAt(0);
       checkIncreasing(in, ns, image_ns);
       if (in.field(1).empty()) in.fail("empty image file name");
       image_ns.push_back(ns);
@@ -97,7 +93,7 @@ struct DatasetReader::Impl {
     csv::Reader in(path);
     while (in.next()) {
       in.expectColumns(2);
-      const int64_t ns = in.int64At(0, "timestamp");
+      const int64_t ns = in.timestampAt(0);
       checkIncreasing(in, ns, range_ns);
       const double range = in.doubleAt(1, "range");
       if (!(range > 0.0)) in.fail("range must be positive, got " + std::string(in.field(1)));
@@ -120,7 +116,7 @@ struct DatasetReader::Impl {
         columns = in.columns();
       }
       in.expectColumns(columns);
-      const int64_t ns = in.int64At(0, "timestamp");
+      const int64_t ns = in.timestampAt(0);
       checkIncreasing(in, ns, times);
       times.push_back(ns);
       NavState s;

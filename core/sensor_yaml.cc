@@ -197,6 +197,10 @@ std::optional<Eigen::Isometry3d> readCameraYaml(const std::string& path, CameraO
     camera->cy = y.intrinsics[3];
     // Keeps the printed field of view consistent with the explicit focal length.
     camera->horizontal_fov_deg = 2.0 * std::atan(0.5 * camera->width / camera->fx) * 180.0 / M_PI;
+    // A focal length of a few 1e-300 pixels passes "positive" but is no camera: its field of
+    // view rounds to 180 degrees, which the config's camera section refuses.
+    if (!(camera->horizontal_fov_deg > 0.0 && camera->horizontal_fov_deg < 180.0))
+      file.fail("intrinsics", "fu gives no field of view inside (0, 180) degrees");
   }
   if (!y.distortion_coefficients.empty()) {
     file.expectSize("distortion_coefficients", y.distortion_coefficients, 4);

@@ -14,6 +14,9 @@
 namespace sirvio {
 
 inline double toSeconds(int64_t ns) { return static_cast<double>(ns) / 1e9; }
+// The largest |ns| a file may hold (about 146 years from the epoch): toNanoseconds of its
+// seconds stays inside int64, so that anything read can be written back.
+constexpr int64_t kMaxTimestampNs = int64_t{1} << 62;
 int64_t toNanoseconds(double t);
 
 }  // namespace sirvio

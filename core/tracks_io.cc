@@ -68,7 +68,7 @@ std::vector<FrameTracks> readFrameTracks(const std::string& path) {
   std::unordered_set<uint64_t> ids;  // of the frame being read
   while (in.next()) {
     in.expectColumns(8);
-    const int64_t ns = in.int64At(0, "timestamp");
+    const int64_t ns = in.timestampAt(0);
     std::optional<double> lrf;
     if (!in.field(7).empty()) {
       lrf = in.doubleAt(7, "lrf_range");
@@ -76,6 +76,7 @@ std::vector<FrameTracks> readFrameTracks(const std::string& path) {
     }
     const bool empty_row = in.field(1).empty();
     if (frames.empty() || ns > last_ns) {
+      if (!frames.empty()) in.expectAfter(ns, last_ns);
       FrameTracks f;
       f.t = toSeconds(ns);
       if (lrf) f.range = RangeSample{f.t, *lrf};

@@ -10,6 +10,8 @@ target_include_directories(sirvio_fuzz_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sirvio_fuzz_support PUBLIC sirvio_core)
 
 set(SIRVIO_FUZZ_HARNESSES "" CACHE INTERNAL "")
+# Builds every harness: sirvio_fuzz_harnesses (make fuzz, or for the replays `make test`).
+add_custom_target(sirvio_fuzz_harnesses)
 
 function(sirvio_add_fuzz_harness name)
   cmake_parse_arguments(ARG "" "SOURCE" "DEPS" ${ARGN})
@@ -28,6 +30,7 @@ function(sirvio_add_fuzz_harness name)
                      ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
     set_tests_properties(fuzz_replay_${name} PROPERTIES LABELS fuzz TIMEOUT 60)
   endif()
+  add_dependencies(sirvio_fuzz_harnesses ${target})
   target_compile_definitions(${target} PRIVATE SIRVIO_FUZZ_HARNESS="${name}")
   target_link_libraries(${target} PRIVATE sirvio_fuzz_support ${ARG_DEPS})
   set(SIRVIO_FUZZ_HARNESSES ${SIRVIO_FUZZ_HARNESSES} ${name} CACHE INTERNAL "")

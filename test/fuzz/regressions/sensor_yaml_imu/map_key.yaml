@@ -1,0 +1,3 @@
+sensor_type: imu
+? {a: 1}
+: 2
