@@ -209,5 +209,15 @@ TEST(Config, MissingFileAndSyntaxError) {
   expectConfigError(dir, "sensors:\n  imu: [1, 2\n", {"bad.yaml:", "YAML syntax error"});
 }
 
+// Found by fuzzing (docs/reliability.md): yaml-cpp lets a key be a list or a map; that is a
+// sirvio::Error naming the line, not yaml-cpp's bad-conversion exception.
+TEST(Config, KeyThatIsNotANameIsAnError) {
+  EXPECT_SIRVIO_ERROR(ConfigFile::fromString("? [a, b]\n: 1\n", "c.yaml"), "c.yaml:1",
+                      "a key must be a plain name");
+  const ConfigFile f = ConfigFile::fromString("sensors:\n  ? {a: 1}\n  : 2\n", "c.yaml");
+  SensorOptions o;
+  EXPECT_SIRVIO_ERROR(f.read("sensors", o), "c.yaml:2", "sensors: a key must be a plain name");
+}
+
 }  // namespace
 }  // namespace sirvio

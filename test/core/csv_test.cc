@@ -87,6 +87,24 @@ TEST(Csv, CheckedNumbers) {
   EXPECT_SIRVIO_ERROR(in.expectColumns(3), "a.csv:1", "expected 3 columns, got 10");
 }
 
+// Found by fuzzing (docs/reliability.md): stamps beyond +-2^62 ns cannot be written back,
+// and two stamps 100 ns apart at Unix-epoch times are one time in seconds.
+TEST(Csv, TimestampsAreBoundedAndIncreaseInSeconds) {
+  TempDir dir;
+  test::writeFile(dir / "t.csv", "4611686018427387904,4611686018427387905,-4611686018427387905\n");
+  csv::Reader in(dir / "t.csv");
+  ASSERT_TRUE(in.next());
+  EXPECT_EQ(in.timestampAt(0), int64_t{1} << 62);
+  EXPECT_SIRVIO_ERROR(in.timestampAt(1), "t.csv:1", "beyond +-2^62 ns");
+  EXPECT_SIRVIO_ERROR(in.timestampAt(2), "beyond +-2^62 ns");
+  const int64_t euroc = 1403636579758555392;
+  EXPECT_NO_THROW(in.expectAfter(euroc + 5000000, euroc));  // 200 Hz
+  EXPECT_NO_THROW(in.expectAfter(1, 0));
+  EXPECT_SIRVIO_ERROR(in.expectAfter(euroc + 100, euroc), "t.csv:1", "same time in seconds");
+  EXPECT_SIRVIO_ERROR(in.expectAfter(euroc, euroc), "duplicate timestamp");
+  EXPECT_SIRVIO_ERROR(in.expectAfter(euroc - 1, euroc), "goes back in time");
+}
+
 TEST(Csv, MissingFile) {
   TempDir dir;
   EXPECT_SIRVIO_ERROR(csv::Reader(dir / "none.csv"), "none.csv", "file not found");

@@ -667,5 +667,20 @@ TEST_F(BadDataset, YamlSyntaxError) {
   expectLoadError({"imu0/sensor.yaml:", "YAML syntax error"});
 }
 
+// Found by fuzzing (docs/reliability.md).
+TEST_F(BadDataset, StampsThatAreOneTimeInSeconds) {
+  test::writeLines(mav0_ / "imu0/data.csv", {"1400000000000000000,0,0,0,0,0,9.8",
+                                             "1400000000000000100,0,0,0,0,0,9.8"});
+  expectLoadError({"imu0/data.csv:2", "same time in seconds"});
+}
+
+TEST_F(BadDataset, FocalLengthWithNoFieldOfView) {
+  std::vector<std::string> lines = test::readLines(mav0_ / "cam0/sensor.yaml");
+  for (auto& line : lines)
+    if (line.rfind("intrinsics:", 0) == 0) line = "intrinsics: [1e-300, 1e-300, 1, 1]";
+  test::writeLines(mav0_ / "cam0/sensor.yaml", lines);
+  expectLoadError({"cam0/sensor.yaml:", "cam0.intrinsics", "field of view"});
+}
+
 }  // namespace
 }  // namespace sirvio

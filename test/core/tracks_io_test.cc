@@ -144,6 +144,15 @@ TEST_F(BadTracksFile, WrongColumnCount) {
   expectError({"tracks.csv:3", "expected 8 columns, got 7"});
 }
 
+// Found by fuzzing (docs/reliability.md).
+TEST_F(BadTracksFile, StampsThatAreOneTimeInSeconds) {
+  lines_ = {lines_[0], "1000000000000000000,1,0.1,0.2,0,0,1,",
+            "1000000000000000001,1,0.1,0.2,0,0,1,"};
+  expectError({"tracks.csv:3", "same time in seconds"});
+  lines_ = {lines_[0], "9223372036854775807,1,0.1,0.2,0,0,1,"};
+  expectError({"tracks.csv:2", "beyond +-2^62 ns"});
+}
+
 TEST_F(BadTracksFile, MalformedNumber) {
   lines_[1] = "0,0,0.1,zz,0,0,1,";
   expectError({"tracks.csv:2", "v:", "'zz'"});
