@@ -7,7 +7,8 @@ namespace sirvio {
 
 // The one exception type for bad user input (files, configs, measurements). It names where
 // the problem is (file and line, when there is one) and why; apps print what() and exit
-// non-zero. Programming errors stay assert()s.
+// non-zero. Programming errors stay assert()s. Control bytes (a file's NUL or escape
+// characters quoted in a reason) are written as \xNN in what() and reason().
 class Error : public std::runtime_error {
  public:
   // line <= 0 means "no line": the whole file, or no file at all.

@@ -105,6 +105,16 @@ TEST(Csv, TimestampsAreBoundedAndIncreaseInSeconds) {
   EXPECT_SIRVIO_ERROR(in.expectAfter(euroc - 1, euroc), "goes back in time");
 }
 
+// Found by fuzzing: a NUL byte quoted in a reason cut what() short (a C string).
+TEST(Csv, ControlBytesInAMessageAreEscaped) {
+  TempDir dir;
+  test::writeFile(dir / "c.csv", std::string("1\0x,\x1b[2J\n", 9));
+  csv::Reader in(dir / "c.csv");
+  ASSERT_TRUE(in.next());
+  EXPECT_SIRVIO_ERROR(in.int64At(0, "a"), "c.csv:1", "got '1\\x00x'");
+  EXPECT_SIRVIO_ERROR(in.doubleAt(1, "b"), "got '\\x1b[2J'");
+}
+
 TEST(Csv, MissingFile) {
   TempDir dir;
   EXPECT_SIRVIO_ERROR(csv::Reader(dir / "none.csv"), "none.csv", "file not found");

@@ -8,6 +8,7 @@
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <mutex>
@@ -119,8 +120,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
           FUZZ_EXPECT(std::isfinite(dtm->post(i, j)), "a post height is not finite");
       FUZZ_EXPECT(std::isfinite(dtm->height(b.center().x(), b.center().y())),
                   "height at the centre not finite");
-      FUZZ_EXPECT(!dtm->isValid(b.max().x() + dtm->spacing(), b.center().y()),
-                  "valid outside the bounds");
+      // Far enough out that rounding cannot bring it back to the edge.
+      const double outside = b.max().x() + std::max(dtm->spacing(), 1.0 + std::abs(b.max().x()));
+      FUZZ_EXPECT(!dtm->isValid(outside, b.center().y()), "valid outside the bounds");
     }
   }
   VSIUnlink(path.c_str());
