@@ -10,6 +10,7 @@
 #include <cctype>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <mutex>
 
 #include "core/error.h"
@@ -30,6 +31,15 @@ double metresPerUnit(const std::string& unit) {
   if (u == "km" || u == "kilometre" || u == "kilometer" || u == "kilometers" || u == "kilometres")
     return 1000.0;
   return 0.0;
+}
+
+// Heights are stored as float: a value beyond its range (or scaled there) is an error, not
+// an undefined conversion.
+float heightAsFloat(double h, const std::string& path, const char* what) {
+  if (!(std::fabs(h) <= std::numeric_limits<float>::max()))
+    throw Error(path, 0, std::string(what) + " of " + std::to_string(h) +
+                             " m is not finite or beyond float range");
+  return static_cast<float>(h);
 }
 
 }  // namespace
@@ -74,6 +84,10 @@ std::shared_ptr<const DtmTerrain> DtmTerrain::load(const TerrainOptions& options
   double gt[6];
   if (ds->GetGeoTransform(gt) != CE_None)
     throw Error(path, 0, "DTM has no geotransform (post spacing and position unknown)");
+  // The raster's corners too, so that no bound, spacing or world offset is inf or nan.
+  if (!std::all_of(gt, gt + 6, [](double g) { return std::isfinite(g); }) ||
+      !std::isfinite(gt[0] + w * gt[1]) || !std::isfinite(gt[3] + h * gt[5]))
+    throw Error(path, 0, "DTM geotransform is not finite");
   if (gt[2] != 0.0 || gt[4] != 0.0) throw Error(path, 0, "DTM grid is rotated; not supported");
   if (!(std::fabs(gt[1]) > 0.0) ||
       std::fabs(std::fabs(gt[1]) - std::fabs(gt[5])) > 1e-9 * std::fabs(gt[1]))
@@ -116,13 +130,14 @@ std::shared_ptr<const DtmTerrain> DtmTerrain::load(const TerrainOptions& options
       const size_t k = static_cast<size_t>(j) * w + i;
       const bool ok = std::isfinite(v) && v > -1e30 && !(has_nodata && v == nodata);
       if (ok) {
-        heights[k] = static_cast<float>((v * scale + offset) * unit);
+        heights[k] = heightAsFloat((v * scale + offset) * unit, path, "a DTM height");
         valid[k] = 1;
         frontier.push_back(k);
       }
     }
   if (frontier.empty()) {
-    std::fill(heights.begin(), heights.end(), static_cast<float>(options.dtm_nodata_fill_m));
+    std::fill(heights.begin(), heights.end(),
+              heightAsFloat(options.dtm_nodata_fill_m, path, "sim.terrain.dtm_nodata_fill_m"));
   } else {
     // Multi-source breadth-first fill: each hole takes the height of its nearest valid post.
     std::vector<unsigned char> done = valid;

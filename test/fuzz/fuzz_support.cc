@@ -27,17 +27,19 @@ bool verbose() {
 }
 
 const std::string& scratchDir() {
-  static const std::string dir = [] {
+  // Never destroyed: the exit handler that removes the folder runs after static destructors.
+  static const std::string* const dir = [] {
     const fs::path p = fs::temp_directory_path() / ("sirvio_fuzz_" + std::to_string(getpid()));
     fs::remove_all(p);
     fs::create_directories(p);
+    auto* path = new std::string(p.string());
     std::atexit([] {
       std::error_code ignored;
       fs::remove_all(scratchDir(), ignored);
     });
-    return p.string();
+    return path;
   }();
-  return dir;
+  return *dir;
 }
 
 void writeFile(const std::string& path, const uint8_t* data, size_t size) {
