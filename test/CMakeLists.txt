@@ -21,3 +21,5 @@ add_test(NAME layering
 add_test(NAME layering_check_test
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_layering_test.py)
 set_tests_properties(layering layering_check_test PROPERTIES LABELS layering)
+# Harnesses for every reader: libFuzzer programs with SIRVIO_FUZZ, otherwise replay tests.
+add_subdirectory(fuzz)
