@@ -1,0 +1,59 @@
+#include "backend_ekf/clone_window.h"
+
+#include <vector>
+
+#include "core/so3.h"
+
+namespace sirvio {
+
+Reanchored reanchorFeature(const InverseDepthFeature& f, const Eigen::Isometry3d& T_WIa,
+                           const Eigen::Isometry3d& T_WIb, const Eigen::Isometry3d& T_IC) {
+  Reanchored out;
+  Matrix36 Jw_a;
+  Eigen::Matrix3d Jw_f;
+  const Eigen::Vector3d p_W = featureWorldPoint(f, T_WIa, T_IC, &Jw_a, &Jw_f);
+  const Eigen::Matrix3d R_CbW = (T_WIb.linear() * T_IC.linear()).transpose();
+  const Eigen::Vector3d p_Ib = T_WIb.linear().transpose() * (p_W - T_WIb.translation());
+  const Eigen::Vector3d p_Cb = T_IC.inverse() * p_Ib;
+  if (!(p_Cb.z() > 0.0)) return out;
+  const double iz = 1.0 / p_Cb.z();
+  Eigen::Matrix3d Jf_p;
+  Jf_p << iz, 0.0, -p_Cb.x() * iz * iz, 0.0, iz, -p_Cb.y() * iz * iz, 0.0, 0.0, -iz * iz;
+  out.valid = true;
+  out.f = InverseDepthFeature::fromPointInAnchor(p_Cb);
+  const Eigen::Matrix3d Jf_W = Jf_p * R_CbW;
+  out.J_old_anchor = Jf_W * Jw_a;
+  out.J_feature = Jf_W * Jw_f;
+  out.J_new_anchor.leftCols<3>() = -Jf_W;
+  out.J_new_anchor.rightCols<3>() = Jf_p * T_IC.linear().transpose() * so3::skew(p_Ib);
+  return out;
+}
+
+int trimWindow(EkfState* state, int n_poses_max, const Eigen::Isometry3d& T_IC) {
+  int reanchored = 0;
+  while (static_cast<int>(state->clones().size()) > n_poses_max) {
+    const CloneBlock oldest = state->clones().begin()->second;
+    const CloneBlock newest = state->clones().rbegin()->second;
+    std::vector<uint64_t> ids;
+    for (const auto& [id, f] : state->features())
+      if (f.anchor_ns == oldest.t_ns) ids.push_back(id);
+    for (uint64_t id : ids) {
+      const FeatureBlock& fb = *state->feature(id);
+      const Reanchored r = reanchorFeature(fb.f, oldest.T_WI, newest.T_WI, T_IC);
+      if (!r.valid) {
+        state->removeFeature(id);
+        continue;
+      }
+      Eigen::MatrixXd J = Eigen::MatrixXd::Zero(kFeatureSize, state->dim());
+      J.middleCols<6>(oldest.index) = r.J_old_anchor;
+      J.middleCols<3>(fb.index) = r.J_feature;
+      J.middleCols<6>(newest.index) = r.J_new_anchor;
+      state->transformFeature(id, r.f, newest.t_ns, J);
+      ++reanchored;
+    }
+    state->removeClone(oldest.t_ns);
+  }
+  return reanchored;
+}
+
+}  // namespace sirvio

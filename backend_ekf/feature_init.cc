@@ -1,0 +1,96 @@
+#include "backend_ekf/feature_init.h"
+
+#include "core/so3.h"
+#include "factors/range_feature_factor.h"
+
+namespace sirvio {
+
+PlaneDepth planeInverseDepth(const Eigen::Isometry3d& T_WIa, const Eigen::Isometry3d& T_IC,
+                             const Eigen::Vector2d& z, double h,
+                             const std::optional<double>& range, const LrfBeam& beam) {
+  const Eigen::RowVector3d ez = Eigen::Vector3d::UnitZ().transpose();
+  const Eigen::Matrix3d& R_WI = T_WIa.linear();
+  const Eigen::Matrix3d& R_IC = T_IC.linear();
+  const Eigen::Matrix3d R_WC = R_WI * R_IC;
+  const Eigen::Vector3d b(z.x(), z.y(), 1.0);
+
+  const double N = ez * R_WC * b;
+  Eigen::Matrix<double, 1, 6> dN = Eigen::Matrix<double, 1, 6>::Zero();
+  dN.rightCols<3>() = -ez * R_WI * so3::skew(R_IC * b);
+  const Eigen::RowVector2d dN_z(ez * R_WC.col(0), ez * R_WC.col(1));
+
+  double D;
+  Eigen::Matrix<double, 1, 6> dD = Eigen::Matrix<double, 1, 6>::Zero();
+  double dD_r = 0.0;
+  if (!range) {
+    D = h - ez * (T_WIa.translation() + R_WI * T_IC.translation());
+    dD.leftCols<3>() = -ez;
+    dD.rightCols<3>() = ez * R_WI * so3::skew(T_IC.translation());
+  } else {
+    const Eigen::Vector3d q = beam.pointAt(*range);
+    D = ez * R_WC * q;
+    dD.rightCols<3>() = -ez * R_WI * so3::skew(R_IC * q);
+    dD_r = ez * R_WC * beam.direction_C();
+  }
+  PlaneDepth out;
+  if (D == 0.0) return out;
+  out.rho = N / D;
+  if (!(out.rho > 0.0) || !std::isfinite(out.rho)) return out;
+  out.valid = true;
+  out.J_pose = dN / D - out.rho * dD / D;
+  out.J_z = dN_z / D;
+  out.J_range = -out.rho * dD_r / D;
+  return out;
+}
+
+bool initializePlanarFeature(EkfState* state, uint64_t track_id, const Eigen::Vector2d& z,
+                             int64_t anchor_ns, const Eigen::Isometry3d& T_IC,
+                             const LrfBeam& beam, double sigma_z, const DepthPrior& prior) {
+  const CloneBlock* anchor = state->clone(anchor_ns);
+  if (!anchor) return false;
+  Eigen::MatrixXd J_x = Eigen::MatrixXd::Zero(kFeatureSize, state->dim());
+  Eigen::Matrix<double, 3, 2> J_z = Eigen::Matrix<double, 3, 2>::Zero();
+  J_z.topRows<2>().setIdentity();
+  Eigen::Matrix3d Q = Eigen::Matrix3d::Zero();
+  double rho;
+  if (prior.kind == DepthPrior::Kind::kConstant) {
+    rho = prior.rho0;
+    Q(2, 2) = prior.sigma_rho * prior.sigma_rho;
+  } else {
+    const std::optional<double> range =
+        prior.kind == DepthPrior::Kind::kLrfPlane ? std::optional<double>(prior.range)
+                                                  : std::nullopt;
+    const PlaneDepth d =
+        planeInverseDepth(anchor->T_WI, T_IC, z, prior.ground_height_W, range, beam);
+    if (!d.valid) return false;
+    rho = d.rho;
+    J_x.block<1, 6>(2, anchor->index) = d.J_pose;
+    J_z.row(2) = d.J_z;
+    const double sigma_plane = prior.depth_sigma_ratio * rho;
+    Q(2, 2) = sigma_plane * sigma_plane + d.J_range * d.J_range * prior.sigma_range *
+                                              prior.sigma_range * (range ? 1.0 : 0.0);
+  }
+  Q += sigma_z * sigma_z * J_z * J_z.transpose();
+  FeatureBlock block;
+  block.track_id = track_id;
+  block.f = InverseDepthFeature(z.x(), z.y(), rho);
+  block.anchor_ns = anchor_ns;
+  state->addFeature(block, J_x, Q);
+  return true;
+}
+
+bool initializeRangeFeature(EkfState* state, uint64_t track_id, double range, int64_t anchor_ns,
+                            const LrfBeam& beam, double sigma_range, double sigma_z) {
+  if (!state->clone(anchor_ns)) return false;
+  const RangeFeatureInit init = initRangeFeature(range, sigma_range, beam, sigma_z);
+  if (!init.valid) return false;
+  FeatureBlock block;
+  block.track_id = track_id;
+  block.f = init.feature;
+  block.anchor_ns = anchor_ns;
+  block.is_range_feature = true;
+  state->addFeature(block, Eigen::MatrixXd::Zero(kFeatureSize, state->dim()), init.covariance);
+  return true;
+}
+
+}  // namespace sirvio

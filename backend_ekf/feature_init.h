@@ -1,0 +1,59 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <optional>
+
+#include "backend_ekf/ekf_state.h"
+#include "core/lrf_beam.h"
+
+// SLAM feature initialization (docs/ekf.md, "Feature initialization"). A feature observed at
+// normalized z in the newest clone a gets (α, β) = z and an inverse depth from a horizontal
+// plane n = e_z of W, the ray's depth d = D/N along C_a's optical axis:
+//   N = e_zᵀ R_WC b,  b = [α, β, 1],  R_WC = R_WIa R_IC,  ρ = N / D,
+//   pose_prior: D = h − e_zᵀ p_WC   (ground plane z_W = h, p_WC = p_WIa + R_WIa p_IC; the
+//               estimated altitude sets the depth, so a position error becomes a depth error)
+//   lrf_plane:  D = e_zᵀ R_WC (o + r d_L)   (plane through the LRF hit point; o, d_L the beam)
+// The planar assumption's own uncertainty follows Civera et al. 2008: σ_ρ = ratio·ρ.
+// Jacobians (right perturbation of the anchor pose, ∂(e_zᵀ R v)/∂δθ = −e_zᵀ R [v]×):
+//   ∂ρ = ∂N/D − ρ ∂D/D.
+namespace sirvio {
+
+struct PlaneDepth {
+  bool valid = false;  // false when the ray misses the plane in front of the camera
+  double rho = 0.0;
+  Eigen::Matrix<double, 1, 6> J_pose = Eigen::Matrix<double, 1, 6>::Zero();  // [δp δθ] of T_WIa
+  Eigen::RowVector2d J_z = Eigen::RowVector2d::Zero();                        // (α, β)
+  double J_range = 0.0;                                                       // lrf_plane only
+};
+
+// pose_prior when range is empty (plane height h), lrf_plane otherwise.
+PlaneDepth planeInverseDepth(const Eigen::Isometry3d& T_WIa, const Eigen::Isometry3d& T_IC,
+                             const Eigen::Vector2d& z, double h,
+                             const std::optional<double>& range, const LrfBeam& beam);
+
+// What the initialization needs from the measurements.
+struct DepthPrior {
+  enum class Kind { kPosePrior, kLrfPlane, kConstant } kind = Kind::kPosePrior;
+  double ground_height_W = 0.0;
+  double range = 0.0;  // kLrfPlane: the current LRF reading
+  double sigma_range = 1.0;
+  double rho0 = 0.0, sigma_rho = 0.0;  // kConstant
+  double depth_sigma_ratio = 0.5;
+};
+
+// Augments the state with the feature of observation z anchored at clone anchor_ns, with
+// J_x from the plane Jacobians and Q = J_z σ_z² J_zᵀ + J_r σ_r² J_rᵀ + diag(0, 0, σ_ρ²).
+// False (state unchanged) when the plane gives no positive depth.
+bool initializePlanarFeature(EkfState* state, uint64_t track_id, const Eigen::Vector2d& z,
+                             int64_t anchor_ns, const Eigen::Isometry3d& T_IC,
+                             const LrfBeam& beam, double sigma_z, const DepthPrior& prior);
+
+// The paper's range feature: anchored at the clone of its creation frame with the mean and
+// covariance of initRangeFeature (factors/range_feature_factor.h). It depends on the range
+// and the beam alone, so J_x = 0 and Q is that covariance. False when the clone is gone or
+// the range gives no valid feature.
+bool initializeRangeFeature(EkfState* state, uint64_t track_id, double range, int64_t anchor_ns,
+                            const LrfBeam& beam, double sigma_range, double sigma_z);
+
+}  // namespace sirvio
