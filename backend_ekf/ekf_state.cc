@@ -232,12 +232,28 @@ std::string EkfState::healthProblem() const {
     return "non-finite IMU state";
   if (!P_.allFinite()) return "non-finite covariance";
   if ((P_.diagonal().array() <= 0.0).any()) return "covariance with a non-positive variance";
-  // Scale-free PSD test: the correlation matrix D^-1/2 P D^-1/2 must have LDLT pivots ≥ −ε.
+  // Every block's own covariance must be positive definite (the IMU block always receives
+  // process noise, clones and features their own uncertainty).
+  auto pd = [&](int index, int size) {
+    return Eigen::LLT<Eigen::MatrixXd>(P_.block(index, index, size, size)).info() ==
+           Eigen::Success;
+  };
+  if (!pd(0, 15)) return "IMU covariance not positive definite";
+  for (const auto& [t, c] : clones_)
+    if (!pd(c.index, kCloneSize)) return "clone covariance not positive definite";
+  for (const auto& [id, f] : features_)
+    if (!pd(f.index, kFeatureSize))
+      return "feature " + std::to_string(id) + " covariance not positive definite";
+  // The whole P is singular by construction (a clone is an exact copy of the IMU pose), so
+  // rounding leaves pivots of order ε·cond slightly below zero: the scale-free test on the
+  // correlation matrix D^-1/2 P D^-1/2 only flags a clear loss of semi-definiteness. Eigen
+  // reports any negative pivot as a NumericalIssue, so the pivots themselves decide.
   const Eigen::VectorXd s = P_.diagonal().cwiseSqrt().cwiseInverse();
   const Eigen::MatrixXd C = s.asDiagonal() * P_ * s.asDiagonal();
   Eigen::LDLT<Eigen::MatrixXd> ldlt(C);
-  if (ldlt.info() != Eigen::Success || ldlt.vectorD().minCoeff() < -1e-6)
-    return "covariance not positive semi-definite";
+  if (!ldlt.vectorD().allFinite() || ldlt.vectorD().minCoeff() < -1e-3)
+    return "covariance not positive semi-definite (LDLT pivot " +
+           std::to_string(ldlt.vectorD().minCoeff()) + " of the correlation matrix)";
   return {};
 }
 

@@ -1,0 +1,1 @@
+sirvio_add_module_tests(backend_ekf DEPS sirvio_backend_ekf sirvio_sim)

@@ -1,0 +1,56 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "test/backend_ekf/ekf_sim_run.h"
+
+// The paper's scale-observability test (config/scale_test.yaml): level flight 12000 m above
+// flat ground at 50 m/s, the prior's position and velocity 20% too large.
+namespace sirvio::test {
+namespace {
+
+EkfRun scaleRun(const std::string& mode, uint64_t seed, double duration) {
+  SensorOptions sensors;
+  sim::SimOptions sim = loadSim("config/scale_test.yaml", &sensors);
+  sim.duration = duration;
+  EkfOptions ekf;
+  ekf.lrf_mode = mode;
+  return runEkf(sim, sensors, ekf, seed, [](const NavState& t) { return scaledPrior(t, 0.2); });
+}
+
+// Largest |x-velocity error| over the run's samples in [t0, t1].
+double worstVx(const EkfRun& run, double t0, double t1) {
+  double worst = 0.0;
+  for (const auto& s : run.samples)
+    if (s.t >= t0 && s.t <= t1) worst = std::max(worst, std::abs(s.v_error.x()));
+  return worst;
+}
+
+TEST(EkfScaleTest, RangeFeaturesRecoverTheScaleWithin60s) {
+  const EkfRun run = scaleRun("range_feature", 1, 60.0);
+  ASSERT_FALSE(run.status.diverged()) << run.status.reason;
+  const double v0 = std::abs(run.initial_v_error.x());
+  ASSERT_NEAR(v0, 10.0, 1e-6);
+  ASSERT_FALSE(run.samples.empty());
+  const double end = worstVx(run, 55.0, 60.0);
+  std::printf("range_feature: |vx error| %.2f m/s at start, worst %.3f m/s over 55-60 s, "
+              "%.0f range features initialized\n",
+              v0, end, run.sum("range_features_initialized"));
+  EXPECT_GT(run.sum("range_features_initialized"), 0.0);
+  EXPECT_LT(end, 0.1 * v0);
+}
+
+TEST(EkfScaleTest, VisualOnlyKeepsTheScaleError) {
+  const EkfRun run = scaleRun("none", 1, 60.0);
+  ASSERT_FALSE(run.status.diverged()) << run.status.reason;
+  const double v0 = std::abs(run.initial_v_error.x());
+  double best = 1e9;
+  for (const auto& s : run.samples)
+    if (s.t >= 55.0) best = std::min(best, std::abs(s.v_error.x()));
+  std::printf("visual-only: |vx error| %.2f m/s at start, at least %.3f m/s over 55-60 s\n", v0,
+              best);
+  EXPECT_GT(best, 0.5 * v0);
+}
+
+}  // namespace
+}  // namespace sirvio::test
