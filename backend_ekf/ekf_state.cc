@@ -245,15 +245,15 @@ std::string EkfState::healthProblem() const {
     if (!pd(f.index, kFeatureSize))
       return "feature " + std::to_string(id) + " covariance not positive definite";
   // The whole P is singular by construction (a clone is an exact copy of the IMU pose), so
-  // rounding leaves pivots of order ε·cond slightly below zero: the scale-free test on the
-  // correlation matrix D^-1/2 P D^-1/2 only flags a clear loss of semi-definiteness. Eigen
-  // reports any negative pivot as a NumericalIssue, so the pivots themselves decide.
+  // an LDLT's pivots are not a reliable test (pivoting on a singular matrix can leave large
+  // negative pivots while every eigenvalue is ≥ −ε). The test is scale-free: the correlation
+  // matrix C = D^-1/2 P D^-1/2 plus 1e-9·I must have a Cholesky factor, which fails exactly
+  // when C has an eigenvalue below −1e-9.
   const Eigen::VectorXd s = P_.diagonal().cwiseSqrt().cwiseInverse();
-  const Eigen::MatrixXd C = s.asDiagonal() * P_ * s.asDiagonal();
-  Eigen::LDLT<Eigen::MatrixXd> ldlt(C);
-  if (!ldlt.vectorD().allFinite() || ldlt.vectorD().minCoeff() < -1e-3)
-    return "covariance not positive semi-definite (LDLT pivot " +
-           std::to_string(ldlt.vectorD().minCoeff()) + " of the correlation matrix)";
+  Eigen::MatrixXd C = s.asDiagonal() * P_ * s.asDiagonal();
+  C.diagonal().array() += 1e-9;
+  if (Eigen::LLT<Eigen::MatrixXd>(C).info() != Eigen::Success)
+    return "covariance not positive semi-definite";
   return {};
 }
 

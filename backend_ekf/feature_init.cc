@@ -65,6 +65,12 @@ bool initializePlanarFeature(EkfState* state, uint64_t track_id, const Eigen::Ve
     if (!d.valid) return false;
     rho = d.rho;
     J_x.block<1, 6>(2, anchor->index) = d.J_pose;
+    // The pose prior's ground plane is only known through the prior itself: its height error
+    // is the prior's altitude error, so the altitude above it says nothing about p_z and the
+    // feature takes no correlation with the position (else every new feature would measure
+    // the altitude against a plane the filter wrongly believes exact, and scale would become
+    // observable without the LRF).
+    if (!range) J_x.block<1, 3>(2, anchor->index).setZero();
     J_z.row(2) = d.J_z;
     const double sigma_plane = prior.depth_sigma_ratio * rho;
     Q(2, 2) = sigma_plane * sigma_plane + d.J_range * d.J_range * prior.sigma_range *

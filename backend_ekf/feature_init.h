@@ -14,7 +14,9 @@
 //   pose_prior: D = h − e_zᵀ p_WC   (ground plane z_W = h, p_WC = p_WIa + R_WIa p_IC; the
 //               estimated altitude sets the depth, so a position error becomes a depth error)
 //   lrf_plane:  D = e_zᵀ R_WC (o + r d_L)   (plane through the LRF hit point; o, d_L the beam)
-// The planar assumption's own uncertainty follows Civera et al. 2008: σ_ρ = ratio·ρ.
+// The planar assumption's own uncertainty follows Civera et al. 2008: σ_ρ = ratio·ρ. For
+// pose_prior the state Jacobian keeps only the attitude: the plane is placed by the prior, so
+// the filter must not learn p_z from it (the paper's visual-only scale stays unobserved).
 // Jacobians (right perturbation of the anchor pose, ∂(e_zᵀ R v)/∂δθ = −e_zᵀ R [v]×):
 //   ∂ρ = ∂N/D − ρ ∂D/D.
 namespace sirvio {
