@@ -1,0 +1,77 @@
+#include "backend_ekf/clone_window.h"
+
+#include <gtest/gtest.h>
+
+#include "test/backend_ekf/ekf_test_state.h"
+#include "test/support/jacobian_check.h"
+
+namespace sirvio::test {
+namespace {
+
+const Eigen::Isometry3d kTIC = [] {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = so3::Exp(Eigen::Vector3d(-0.02, 0.01, 0.04));
+  T.translation() = Eigen::Vector3d(0.1, 0.2, -0.05);
+  return T;
+}();
+
+Eigen::Isometry3d pose(const Eigen::VectorXd& d, const Eigen::Isometry3d& T) {
+  Eigen::Isometry3d out = T;
+  out.translation() += d.head<3>();
+  out.linear() = T.linear() * so3::Exp(d.segment<3>(3));
+  return out;
+}
+
+TEST(CloneWindowTest, ReanchorJacobiansAreNumeric) {
+  const EkfState s = testState(1, 13, kTIC);
+  const FeatureBlock& fb = *s.feature(100);
+  const Eigen::Isometry3d Ta = s.clone(0)->T_WI, Tb = s.clone(200000000)->T_WI;
+  const Reanchored r = reanchorFeature(fb.f, Ta, Tb, kTIC);
+  ASSERT_TRUE(r.valid);
+  auto f_a = [&](const Eigen::VectorXd& d) {
+    return Eigen::VectorXd(reanchorFeature(fb.f, pose(d, Ta), Tb, kTIC).f.vector());
+  };
+  auto f_b = [&](const Eigen::VectorXd& d) {
+    return Eigen::VectorXd(reanchorFeature(fb.f, Ta, pose(d, Tb), kTIC).f.vector());
+  };
+  auto f_f = [&](const Eigen::VectorXd& d) {
+    return Eigen::VectorXd(
+        reanchorFeature(InverseDepthFeature(fb.f.vector() + d), Ta, Tb, kTIC).f.vector());
+  };
+  expectJacobianNear(Eigen::MatrixXd(r.J_old_anchor), f_a, 6, 1e-6, 1e-4);
+  expectJacobianNear(Eigen::MatrixXd(r.J_new_anchor), f_b, 6, 1e-6, 1e-4);
+  expectJacobianNear(Eigen::MatrixXd(r.J_feature), f_f, 3, 1e-6, 1e-7);
+}
+
+// Trimming the window re-anchors the oldest clone's features: the world point is the same,
+// and so is its covariance (computed through featureWorldPoint's Jacobians before and after).
+TEST(CloneWindowTest, TrimPreservesWorldPointAndItsCovariance) {
+  EkfState s = testState(4, 14, kTIC);
+  auto worldPoint = [&](const EkfState& st, uint64_t id, Eigen::Matrix3d* cov) {
+    const FeatureBlock& f = *st.feature(id);
+    const CloneBlock& a = *st.clone(f.anchor_ns);
+    Matrix36 Ja;
+    Eigen::Matrix3d Jf;
+    const Eigen::Vector3d p = featureWorldPoint(f.f, a.T_WI, kTIC, &Ja, &Jf);
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(3, st.dim());
+    J.middleCols<6>(a.index) = Ja;
+    J.middleCols<3>(f.index) = Jf;
+    *cov = J * st.covariance() * J.transpose();
+    return p;
+  };
+  Eigen::Matrix3d c0, c1;
+  const Eigen::Vector3d p0 = worldPoint(s, 100, &c0);  // anchored at the oldest clone
+  ASSERT_EQ(s.feature(100)->anchor_ns, 0);
+  const int moved = trimWindow(&s, 2, kTIC);
+  EXPECT_EQ(moved, 2);  // features 100 and 102
+  EXPECT_EQ(s.clones().size(), 2u);
+  EXPECT_EQ(s.clone(0), nullptr);
+  EXPECT_EQ(s.feature(100)->anchor_ns, 200000000);
+  const Eigen::Vector3d p1 = worldPoint(s, 100, &c1);
+  EXPECT_LT((p1 - p0).norm(), 1e-9 * p0.norm());
+  EXPECT_LT((c1 - c0).cwiseAbs().maxCoeff(), 1e-8 * c0.cwiseAbs().maxCoeff());
+  EXPECT_TRUE(s.healthProblem().empty()) << s.healthProblem();
+}
+
+}  // namespace
+}  // namespace sirvio::test
