@@ -4,6 +4,7 @@
 #include <Eigen/LU>
 #include <Eigen/QR>
 #include <cassert>
+#include <vector>
 
 #include "core/so3.h"
 
@@ -187,7 +188,7 @@ bool EkfState::update(const Model& model, int iterations) {
   const bool iterate = iterations > 1;
   if (iterate) x0_copy = *this;
   Eigen::VectorXd delta = Eigen::VectorXd::Zero(n);
-  Eigen::MatrixXd K;
+  Eigen::MatrixXd K, PHt, S;
   for (int i = 0; i < iterations; ++i) {
     if (i > 0) {
       EkfState at = x0_copy;
@@ -205,17 +206,31 @@ bool EkfState::update(const Model& model, int iterations) {
       Hc = R.leftCols(n);
       y = R.col(n);
     }
-    const Eigen::MatrixXd PHt = P_ * Hc.transpose();
-    Eigen::MatrixXd S = Hc * PHt;
+    // H is sparse (a feature touches its anchor, the observer and itself): P Hᵀ from the
+    // columns where H is non-zero only.
+    std::vector<int> cols;
+    for (int j = 0; j < n; ++j)
+      if (Hc.col(j).squaredNorm() > 0.0) cols.push_back(j);
+    Eigen::MatrixXd Hs(Hc.rows(), cols.size()), Ps(n, cols.size());
+    for (size_t k = 0; k < cols.size(); ++k) {
+      Hs.col(k) = Hc.col(cols[k]);
+      Ps.col(k) = P_.col(cols[k]);
+    }
+    PHt = Ps * Hs.transpose();
+    S = Hc * PHt;
     S.diagonal().array() += 1.0;
     K = Eigen::LLT<Eigen::MatrixXd>(S).solve(PHt.transpose()).transpose();
     delta = K * y;
     H = Hc;
   }
-  // Joseph form through low-rank products: A = I − KH;  A P Aᵀ + K Kᵀ.
-  const Eigen::MatrixXd P1 = P_ - K * (H * P_);
-  Eigen::MatrixXd P2 = P1 - (P1 * H.transpose()) * K.transpose() + K * K.transpose();
-  P_ = 0.5 * (P2 + P2.transpose());
+  // Joseph form (I − KH) P (I − KH)ᵀ + K R Kᵀ with R = I, expanded so that L = P Hᵀ and S
+  // are reused:  P − K Lᵀ − L Kᵀ + K S Kᵀ = P + (K S − L) Kᵀ − K Lᵀ, accumulated into P
+  // without an N×N temporary; then symmetrized in place.
+  const Eigen::MatrixXd M = K * S - PHt;
+  P_.noalias() += M * K.transpose();
+  P_.noalias() -= K * PHt.transpose();
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < j; ++i) P_(i, j) = P_(j, i) = 0.5 * (P_(i, j) + P_(j, i));
   if (iterate) {
     imu_ = x0_copy.imu_;
     clones_ = x0_copy.clones_;

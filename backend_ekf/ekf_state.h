@@ -83,7 +83,8 @@ class EkfState {
   // (Iterated) EKF update. Rows beyond dim() are first compressed by QR (they are already
   // whitened, so the noise stays I). Each iteration i relinearizes at x_i = x_0 ⊞ δ_i:
   //   K = P Hᵀ (H P Hᵀ + I)⁻¹,   δ_{i+1} = K (r(x_i) + H δ_i);
-  // iterations = 1 is the EKF. P ← (I − KH) P (I − KH)ᵀ + K Kᵀ (Joseph), symmetrized.
+  // iterations = 1 is the EKF. P ← (I − KH) P (I − KH)ᵀ + K Kᵀ (Joseph, expanded to reuse
+  // P Hᵀ), symmetrized.
   // Returns false, changing nothing, when the model fails at the first iteration.
   bool update(const Model& model, int iterations);
 

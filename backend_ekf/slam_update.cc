@@ -47,7 +47,17 @@ SlamUpdateResult slamUpdate(EkfState* state, const std::vector<Observation>& obs
       ++result.invalid;
       continue;
     }
-    Eigen::Matrix2d S = H * P * H.transpose();
+    // H P Hᵀ over the three blocks the rows touch (anchor, observer, feature).
+    std::vector<int> cols;
+    for (int j = 0; j < H.cols(); ++j)
+      if (H.col(j).squaredNorm() > 0.0) cols.push_back(j);
+    Eigen::Matrix<double, 2, Eigen::Dynamic> Hs(2, cols.size());
+    Eigen::MatrixXd Ps(cols.size(), cols.size());
+    for (size_t a = 0; a < cols.size(); ++a) {
+      Hs.col(a) = H.col(cols[a]);
+      for (size_t b = 0; b < cols.size(); ++b) Ps(a, b) = P(cols[a], cols[b]);
+    }
+    Eigen::Matrix2d S = Hs * Ps * Hs.transpose();
     S.diagonal().array() += 1.0;
     const double d2 = r.dot(S.llt().solve(r));
     if (!(d2 <= gate_chi2)) {

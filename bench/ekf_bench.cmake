@@ -1,0 +1,1 @@
+sirvio_add_benchmark(ekf_bench DEPS sirvio_backend_ekf)
