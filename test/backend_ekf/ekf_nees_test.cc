@@ -14,11 +14,14 @@ TEST(EkfNeesTest, VelocityNeesStaysInTheChi2BandWithRangeFeatures) {
   SensorOptions sensors;
   sim::SimOptions sim = loadSim("config/mahd.yaml", &sensors);
   sim.duration = 15.0;
+  // From 6000 m rather than 12000 m, so that 15 s of flow teach the velocity (from 12000 m
+  // its σ barely moves in 15 s and the band would test only the prior).
+  sim.trajectory.start_altitude = 6000.0;
   const auto terrain = sim::makeTerrain(sim.terrain);
   EkfOptions ekf;
   ekf.lrf_mode = "range_feature";
   Matrix15 P = Matrix15::Zero();
-  P.diagonal() << Eigen::Vector3d::Constant(100.0), Eigen::Vector3d::Constant(1.0),
+  P.diagonal() << Eigen::Vector3d::Constant(100.0), Eigen::Vector3d::Constant(4.0),
       Eigen::Vector3d::Constant(1e-4), Eigen::Vector3d::Constant(1e-8),
       Eigen::Vector3d::Constant(1e-4);
   constexpr int kRuns = 20;
@@ -47,10 +50,15 @@ TEST(EkfNeesTest, VelocityNeesStaysInTheChi2BandWithRangeFeatures) {
     above += mean > hi;
   }
   mean_all /= n;
+  // The runs must have learned the velocity, else the band would only test the prior.
+  double sigma_end = 0.0;
+  for (const EkfRun& r : runs) sigma_end += r.samples.back().sigma_v / kRuns;
   const double fraction = static_cast<double>(inside) / n;
   std::printf("velocity NEES over %d runs, %d frames: band [%.2f, %.2f], %.1f%% of frames "
-              "inside, %.1f%% above, mean NEES %.2f (3 expected)\n",
-              kRuns, n, lo, hi, 100.0 * fraction, 100.0 * above / n, mean_all);
+              "inside, %.1f%% above, mean NEES %.2f (3 expected), "
+              "velocity sigma %.3f m/s at the end (prior 2 m/s)\n",
+              kRuns, n, lo, hi, 100.0 * fraction, 100.0 * above / n, mean_all, sigma_end);
+  EXPECT_LT(sigma_end, 1.5);
   // A covariance 4x too small (or too large) leaves the band almost everywhere.
   EXPECT_GT(fraction, 0.5);
   EXPECT_GT(mean_all, 1.0);

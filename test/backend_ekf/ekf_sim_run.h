@@ -19,7 +19,8 @@ struct EkfRunSample {
   double t = 0.0;
   Eigen::Vector3d v_error = Eigen::Vector3d::Zero();  // estimate − truth
   Eigen::Vector3d p_error = Eigen::Vector3d::Zero();
-  double nees_v = 0.0;  // v_errorᵀ P_vv⁻¹ v_error
+  double nees_v = 0.0;   // v_errorᵀ P_vv⁻¹ v_error
+  double sigma_v = 0.0;  // √(trace P_vv / 3)
   FrameDiagnostics diagnostics;
 };
 
@@ -110,6 +111,7 @@ EkfRun runEkf(const sim::SimOptions& sim_options, const SensorOptions& sensors,
       sample.p_error = est.state.p_WI - truth.p_WI;
       const Eigen::Matrix3d Pvv = est.covariance.block<3, 3>(3, 3);
       sample.nees_v = sample.v_error.dot(Pvv.llt().solve(sample.v_error));
+      sample.sigma_v = std::sqrt(Pvv.trace() / 3.0);
       sample.diagnostics = ekf.lastFrameDiagnostics();
       run.samples.push_back(sample);
     }
