@@ -79,41 +79,51 @@ void BM_ImuPropagationStep(benchmark::State& st) {
 }
 BENCHMARK(BM_ImuPropagationStep)->Unit(benchmark::kMicrosecond);
 
-// One image: clone, stacked SLAM update of 15 features, health check, window trim.
+// Observations of every feature in the newest clone (true projection plus a fixed offset).
+std::vector<Observation> observe(const EkfState& state, const Eigen::Isometry3d& T_IC,
+                                 std::mt19937_64* rng) {
+  std::normal_distribution<double> n01;
+  std::vector<Observation> obs;
+  const Eigen::Isometry3d T_CW = (state.clones().rbegin()->second.T_WI * T_IC).inverse();
+  for (const auto& [id, f] : state.features()) {
+    const Eigen::Vector3d p_C =
+        T_CW * featureWorldPoint(f.f, state.clone(f.anchor_ns)->T_WI, T_IC);
+    Observation o;
+    o.track_id = id;
+    o.uv = p_C.head<2>() / p_C.z() + Eigen::Vector2d(n01(*rng), n01(*rng)) / 320.0;
+    o.track_length = 20;
+    obs.push_back(o);
+  }
+  return obs;
+}
+
+// One image in steady state (15 features, 10 clones before the new one): the cross-covariance
+// flush of the frame's propagation, the clone, the stacked SLAM update of 15 features, the
+// health check and the window trim with its re-anchoring. The 20 IMU steps between images are
+// excluded (BM_ImuPropagationStep). No copies, no paused timers: the state runs on.
 void BM_ImageUpdate(benchmark::State& st) {
   Scene scene;
-  const double sigma = 1.0 / 320.0;
+  EkfState& state = scene.state;
+  std::mt19937_64 rng(2);
+  int64_t ns = 10 * kFrameNs;
   for (auto _ : st) {
     st.PauseTiming();
-    EkfState state = scene.state;
     for (int i = 0; i < 20; ++i) {
       const ImuStep s = propagateImu(state.imu(), scene.sample, 0.005, kGravity, ImuOptions{});
       state.propagate(s.state, s.Phi, s.Qd);
     }
     st.ResumeTiming();
-    state.addClone(11 * kFrameNs);
-    const SlamUpdateResult r =
-        slamUpdate(&state, scene.obs, 11 * kFrameNs, scene.T_IC, sigma, 5.99, 1);
+    ns += kFrameNs;
+    state.addClone(ns);
+    const std::vector<Observation> obs = observe(state, scene.T_IC, &rng);
+    const SlamUpdateResult r = slamUpdate(&state, obs, ns, scene.T_IC, 1.0 / 320.0, 5.99, 1);
     benchmark::DoNotOptimize(r);
     benchmark::DoNotOptimize(state.healthProblem());
     trimWindow(&state, 10, scene.T_IC);
   }
+  st.counters["dim"] = state.dim();
 }
 BENCHMARK(BM_ImageUpdate)->Unit(benchmark::kMillisecond);
-
-// The update alone (no clone, health check or trim).
-void BM_SlamUpdateOnly(benchmark::State& st) {
-  Scene scene;
-  for (auto _ : st) {
-    st.PauseTiming();
-    EkfState state = scene.state;
-    st.ResumeTiming();
-    const SlamUpdateResult r =
-        slamUpdate(&state, scene.obs, 10 * kFrameNs, scene.T_IC, 1.0 / 320.0, 5.99, 1);
-    benchmark::DoNotOptimize(r);
-  }
-}
-BENCHMARK(BM_SlamUpdateOnly)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace sirvio
