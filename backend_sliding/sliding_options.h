@@ -1,0 +1,96 @@
+#pragma once
+
+#include <string>
+
+#include "core/config.h"
+#include "factors/imu_preintegration.h"
+#include "factors/marginalization_prior.h"
+
+// The "sliding:" section of a config file: every setting of the sliding-window smoother
+// (docs/sliding_window.md). Names shared with the EKF's section (lrf_mode, depth_init,
+// min_track_length) mean the same there.
+namespace sirvio {
+
+struct SlidingOptions {
+  // Window and keyframes.
+  int window_size = 10;                 // K keyframes kept in the window
+  double keyframe_parallax_px = 10.0;   // mean parallax of common features to the last keyframe
+  double keyframe_max_interval = 0.5;   // s: a keyframe at least this often
+  int promotion_frames = 12;            // recent non-keyframes kept for range-feature promotion
+
+  // Features.
+  int max_features = 15;          // SLAM features in the window, range features first
+  int min_track_length = 10;      // frames a track is seen in before it is used
+  std::string robust_loss = "huber";  // huber | cauchy
+  double robust_loss_scale = 2.0;     // in units of the whitened residual (σ)
+
+  // LRF and feature depth.
+  std::string lrf_mode = "range_feature";  // none | facet | range_feature
+  std::string depth_init = "default";      // default | pose_prior | lrf_plane | constant
+  double ground_height = 0.0;              // m: z_W of the pose-prior plane
+  double constant_inverse_depth = 1e-3;    // 1/m, depth_init constant
+  double min_inverse_depth = 1e-6;         // 1/m: refuse features farther than 1/this
+
+  // Solver.
+  int max_iterations = 10;
+  double max_solver_time = 0.05;  // s per solve
+  std::string linear_solver = "sparse_normal_cholesky";  // sparse_normal_cholesky | sparse_schur
+  int num_threads = 1;
+
+  // Marginalization.
+  bool first_estimate_jacobians = true;  // linearize marginalized factors at the prior's x_lin
+  MarginalizationOptions marginalization;
+  PreintegrationOptions preintegration;
+
+  // Divergence: a newest-state position step or covariance beyond these is divergence.
+  double max_position_sigma = 1e5;  // m
+
+  // The depth initialization in effect: pose_prior without LRF, lrf_plane with it.
+  std::string depthInit() const {
+    if (depth_init != "default") return depth_init;
+    return lrf_mode == "none" ? "pose_prior" : "lrf_plane";
+  }
+
+  template <class V>
+  void visit(V& v) {
+    v.field("window_size", window_size, "keyframes in the window (K)", Check::atLeast(2));
+    v.field("keyframe_parallax_px", keyframe_parallax_px,
+            "mean parallax to the last keyframe that makes a keyframe, px", Check::positive());
+    v.field("keyframe_max_interval", keyframe_max_interval,
+            "s between keyframes at most", Check::positive());
+    v.field("promotion_frames", promotion_frames,
+            "recent non-keyframes kept to promote a range feature's creation frame",
+            Check::atLeast(0));
+    v.field("max_features", max_features, "SLAM features, range features first",
+            Check::atLeast(0));
+    v.field("min_track_length", min_track_length, "frames before a track is used",
+            Check::atLeast(1));
+    v.field("robust_loss", robust_loss, "huber | cauchy", Check::oneOf({"huber", "cauchy"}));
+    v.field("robust_loss_scale", robust_loss_scale, "robust loss scale, in sigmas",
+            Check::positive());
+    v.field("lrf_mode", lrf_mode, "none | facet | range_feature",
+            Check::oneOf({"none", "facet", "range_feature"}));
+    v.field("depth_init", depth_init,
+            "default (pose_prior without LRF, lrf_plane with) | pose_prior | lrf_plane | constant",
+            Check::oneOf({"default", "pose_prior", "lrf_plane", "constant"}));
+    v.field("ground_height", ground_height, "z_W of the pose-prior ground plane, m");
+    v.field("constant_inverse_depth", constant_inverse_depth, "1/m for depth_init constant",
+            Check::positive());
+    v.field("min_inverse_depth", min_inverse_depth, "1/m; farther features are refused",
+            Check::positive());
+    v.field("max_iterations", max_iterations, "solver iterations per frame", Check::atLeast(1));
+    v.field("max_solver_time", max_solver_time, "s per solve", Check::positive());
+    v.field("linear_solver", linear_solver, "sparse_normal_cholesky | sparse_schur",
+            Check::oneOf({"sparse_normal_cholesky", "sparse_schur"}));
+    v.field("num_threads", num_threads, "solver threads", Check::atLeast(1));
+    v.field("first_estimate_jacobians", first_estimate_jacobians,
+            "marginalize at the blocks' first linearization point");
+    v.field("min_eigenvalue", marginalization.min_eigenvalue,
+            "Schur-complement eigenvalues at or below this are dropped", Check::positive());
+    v.section("preintegration", preintegration);
+    v.field("max_position_sigma", max_position_sigma,
+            "m; a newest-state position sigma beyond this is divergence", Check::positive());
+  }
+};
+
+}  // namespace sirvio

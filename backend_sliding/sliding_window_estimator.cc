@@ -1,0 +1,544 @@
+#include "backend_sliding/sliding_window_estimator.h"
+
+#include <ceres/solver.h>
+#include <glog/logging.h>
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "backend_sliding/feature_depth.h"
+#include "backend_sliding/marginalizer.h"
+#include "backend_sliding/window_factors.h"
+#include "backend_sliding/window_state.h"
+#include "core/error.h"
+#include "core/lrf_beam.h"
+#include "factors/anchored_inverse_depth.h"
+#include "factors/imu_factor.h"
+#include "factors/range_feature_factor.h"
+
+namespace sirvio {
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The diagnostics' names, in their one order.
+const std::vector<std::string>& diagnosticNames() {
+  static const std::vector<std::string> names = {
+      "accepted",       "keyframe",          "window_states",      "features",
+      "range_features", "factors",           "reprojection_factors", "range_factors",
+      "facet_factors",  "facets_refused",    "iterations",         "cost_before",
+      "cost_after",     "solve_ms",          "marginalization_ms", "covariance_ms",
+      "marginalized_features", "prior_rank", "promoted_frames",    "range_features_lost",
+      "repropagations", "imu_gaps"};
+  return names;
+}
+
+}  // namespace
+
+class SlidingWindowEstimator::Impl {
+ public:
+  Impl(const SlidingOptions& options, const SensorOptions& sensors)
+      : options_(options),
+        sensors_(sensors),
+        builder_(options, sensors),
+        beam_(sensors.lrf.T_CL) {
+    sensors.validate("sensors");
+    resetDiagnostics(false);
+  }
+
+  void initialize(const InitialState& prior) {
+    prior.validate("SlidingWindowEstimator::initialize");
+    if (status_.code != EstimatorStatus::Code::kUninitialized)
+      throw Error("SlidingWindowEstimator: initialize() called twice");
+    WindowFrame first;
+    first.frame = 0;
+    first.t = prior.state.t;
+    first.keyframe = true;
+    first.setNavState(prior.state);
+    window_.frames.emplace(first.frame, first);
+    // The prior is a Gaussian on the first state: H = P⁻¹ in block tangent order, g = 0.
+    const Matrix15 P = errorToBlockOrder(prior.covariance);
+    const Eigen::MatrixXd H = P.inverse();
+    std::vector<Eigen::VectorXd> x_lin = {
+        Eigen::Map<const Eigen::VectorXd>(first.pose, 7),
+        Eigen::Map<const Eigen::VectorXd>(first.speed_bias, 9)};
+    window_.prior = WindowPrior{
+        std::make_shared<MarginalizationPrior>(
+            std::vector<PriorBlock>{PriorBlock::pose(), PriorBlock::euclidean(9)},
+            std::vector<bool>{false, false}, x_lin, H, Eigen::VectorXd::Zero(15)),
+        {BlockRef::pose(0), BlockRef::speedBias(0)}};
+    estimate_.state = prior.state;
+    estimate_.covariance = prior.covariance;
+    last_imu_t_ = prior.state.t;
+    status_.code = EstimatorStatus::Code::kRunning;
+  }
+
+  InputStatus addImu(const ImuSample& s) {
+    if (auto refused = refuseIfNotRunning("IMU sample")) return *refused;
+    if (!std::isfinite(s.t) || !s.gyro.allFinite() || !s.accel.allFinite())
+      return refuse("IMU sample with a non-finite value");
+    if (s.t < last_imu_t_ || (!imu_.empty() && s.t <= imu_.back().t))
+      return refuse("IMU sample out of order (t " + std::to_string(s.t) + ")");
+    if (!imu_.empty() && s.t - imu_.back().t > 2.5 / sensors_.imu.rate_hz) {
+      // The contract lets a back-end hold the last reading over a gap; say so once per gap.
+      LOG(WARNING) << "sliding: IMU gap of " << s.t - imu_.back().t << " s before t " << s.t
+                   << ", bridged by holding the last reading";
+      ++imu_gaps_;
+    }
+    imu_.push_back(s);
+    last_imu_t_ = s.t;
+    return InputStatus::ok();
+  }
+
+  InputStatus addFrame(const FrameTracks& tracks);
+
+  StateEstimate estimate() const { return estimate_; }
+  EstimatorStatus status() const { return status_; }
+  FrameDiagnostics lastFrameDiagnostics() const { return diagnostics_; }
+
+  std::vector<NavState> windowStates() const {
+    std::vector<NavState> out;
+    for (const auto& [id, f] : window_.frames) out.push_back(f.navState());
+    return out;
+  }
+
+ private:
+  std::optional<InputStatus> refuseIfNotRunning(const std::string& what) {
+    if (status_.code == EstimatorStatus::Code::kUninitialized)
+      return refuse(what + " before initialize()");
+    if (status_.diverged()) return refuse(what + " after divergence: " + status_.reason);
+    return std::nullopt;
+  }
+  InputStatus refuse(const std::string& why) {
+    LOG(WARNING) << "sliding: refused " << why;
+    return InputStatus::refused(why);
+  }
+  void diverge(const std::string& why, double t) {
+    status_.code = EstimatorStatus::Code::kDiverged;
+    status_.reason = why;
+    status_.t = t;
+    LOG(WARNING) << "sliding: diverged at t " << t << ": " << why;
+  }
+  void resetDiagnostics(bool accepted) {
+    diagnostics_.clear();
+    for (const auto& name : diagnosticNames()) diagnostics_.emplace_back(name, 0.0);
+    set("accepted", accepted ? 1.0 : 0.0);
+  }
+  void set(const std::string& name, double value) {
+    for (auto& [n, v] : diagnostics_)
+      if (n == name) v = value;
+  }
+
+  // The IMU samples covering [t0, t1]: from the last one at or before t0, with the last
+  // reading held up to t1 when the stream stops short of it.
+  std::vector<ImuSample> imuCovering(double t0, double t1) const {
+    std::vector<ImuSample> out;
+    auto it = std::upper_bound(imu_.begin(), imu_.end(), t0,
+                               [](double t, const ImuSample& s) { return t < s.t; });
+    if (it != imu_.begin()) --it;
+    for (; it != imu_.end() && it->t < t1; ++it) out.push_back(*it);
+    if (out.empty() || out.front().t > t0) {
+      ImuSample first = out.empty() ? imu_.back() : out.front();
+      first.t = t0;
+      out.insert(out.begin(), first);
+    }
+    if (out.back().t < t1) {
+      ImuSample last = out.back();
+      last.t = t1;
+      out.push_back(last);
+    }
+    return out;
+  }
+
+  // Preintegrates from window frame i to its successor at i's current biases.
+  void relink(uint64_t i) {
+    auto it = window_.frames.find(i);
+    auto next = std::next(it);
+    if (next == window_.frames.end()) {
+      links_.erase(i);
+      return;
+    }
+    const NavState s = it->second.navState();
+    auto pre = std::make_shared<ImuPreintegration>(sensors_, s.b_g, s.b_a,
+                                                   options_.preintegration);
+    pre->integrate(imuCovering(it->second.t, next->second.t), it->second.t, next->second.t);
+    links_[i] = pre;
+  }
+
+  // Inserts a state at image `frame` into the window, predicted from its predecessor.
+  WindowFrame& insertFrame(WindowFrame f) {
+    auto next = window_.frames.upper_bound(f.frame);
+    auto prev = std::prev(next);
+    const uint64_t prev_id = prev->first;
+    const NavState s = prev->second.navState();
+    ImuPreintegration pre(sensors_, s.b_g, s.b_a, options_.preintegration);
+    pre.integrate(imuCovering(s.t, f.t), s.t, f.t);
+    NavState predicted = pre.predict(s);
+    predicted.t = f.t;
+    f.setNavState(predicted);
+    f.pose_lin.reset();
+    f.speed_bias_lin.reset();
+    WindowFrame& inserted = window_.frames.emplace(f.frame, f).first->second;
+    relink(prev_id);
+    relink(f.frame);
+    return inserted;
+  }
+
+  bool isKeyframe(const WindowFrame& f) const {
+    const WindowFrame* last = nullptr;
+    for (auto it = window_.frames.rbegin(); it != window_.frames.rend(); ++it)
+      if (it->second.keyframe && it->first != f.frame) {
+        last = &it->second;
+        break;
+      }
+    if (!last) return true;
+    if (f.t - last->t >= options_.keyframe_max_interval - 1e-9) return true;
+    double parallax = 0.0;
+    int common = 0;
+    for (const auto& [track, uv] : f.obs) {
+      const auto o = last->obs.find(track);
+      if (o == last->obs.end()) continue;
+      parallax += (uv - o->second).norm();
+      ++common;
+    }
+    if (common < 8) return true;
+    const double fx = sensors_.camera.camera().fx();
+    return fx * parallax / common >= options_.keyframe_parallax_px;
+  }
+
+  double planeHeightForDepth(const WindowFrame& anchor) const {
+    const std::string mode = options_.depthInit();
+    if (mode == "lrf_plane") {
+      // The LRF hit point of the newest window state with a reading: X = T_WC·(o + r d).
+      for (auto it = window_.frames.rbegin(); it != window_.frames.rend(); ++it) {
+        if (!it->second.range) continue;
+        const Eigen::Isometry3d T_WC =
+            isometryFromPoseBlock(it->second.pose) * sensors_.camera.T_IC;
+        return (T_WC * beam_.pointAt(*it->second.range)).z();
+      }
+    }
+    return options_.ground_height;
+  }
+
+  std::optional<double> initialInverseDepth(const WindowFrame& anchor,
+                                            const Eigen::Vector2d& uv) const {
+    if (options_.depthInit() == "constant") return options_.constant_inverse_depth;
+    const Eigen::Isometry3d T_WC = isometryFromPoseBlock(anchor.pose) * sensors_.camera.T_IC;
+    return inverseDepthToHorizontalPlane(T_WC, uv, planeHeightForDepth(anchor));
+  }
+
+  void addRangeFeatures(const FrameTracks& mature, uint64_t frame_index);
+  void addOrdinaryFeatures(const FrameTracks& mature);
+  bool solveAndRecover(double t);
+
+  SlidingOptions options_;
+  SensorOptions sensors_;
+  WindowFactorBuilder builder_;
+  LrfBeam beam_;
+  EstimatorStatus status_;
+  StateEstimate estimate_;
+  FrameDiagnostics diagnostics_;
+
+  std::vector<ImuSample> imu_;
+  double last_imu_t_ = 0.0;
+  WindowState window_;
+  ImuLinks links_;
+  std::map<uint64_t, WindowFrame> recent_;  // dropped non-keyframes, for promotion
+  uint64_t frame_count_ = 0;
+  std::vector<WindowFactor> factors_;  // those of the last solve
+  int imu_gaps_ = 0, promoted_ = 0, range_lost_ = 0, repropagations_ = 0;
+};
+
+InputStatus SlidingWindowEstimator::Impl::addFrame(const FrameTracks& tracks) {
+  resetDiagnostics(false);
+  if (auto refused = refuseIfNotRunning("frame")) return *refused;
+  if (!std::isfinite(tracks.t)) return refuse("frame with a non-finite time");
+  if (tracks.t <= window_.newest().t)
+    return refuse("frame out of order (t " + std::to_string(tracks.t) + ")");
+  const uint64_t frame_index = ++frame_count_;
+  for (const Observation& o : tracks.obs)
+    if (!o.uv.allFinite() || o.track_length < 1 || (o.is_range_feature && !(o.range > 0.0)))
+      return refuse("frame with an invalid observation (track " + std::to_string(o.track_id) +
+                    ")");
+  if (tracks.obs.empty()) return refuse("frame without observations");
+  if (tracks.range && !(std::isfinite(tracks.range->range) && tracks.range->range > 0.0))
+    return refuse("frame with an invalid LRF range");
+
+  // The newest state leaves the window when it turned out to be no keyframe (VINS-Mono's
+  // second-newest marginalization without a prior); it stays at hand for promotion.
+  WindowFrame& last = window_.newest();
+  if (!last.keyframe && window_.frames.size() > 1) {
+    WindowFrame dropped = last;
+    const uint64_t id = last.frame;
+    window_.frames.erase(id);
+    links_.erase(id);
+    recent_.emplace(id, dropped);
+  }
+
+  WindowFrame f;
+  f.frame = frame_index;
+  f.t = tracks.t;
+  for (const Observation& o : tracks.obs) f.obs[o.track_id] = o.uv;
+  if (tracks.range) f.range = tracks.range->range;
+  f.keyframe = isKeyframe(f);
+  insertFrame(f);
+
+  const FrameTracks mature = matureTracks(tracks, options_.min_track_length);
+  if (options_.lrf_mode == "range_feature") addRangeFeatures(mature, frame_index);
+  addOrdinaryFeatures(mature);
+
+  if (!solveAndRecover(tracks.t)) return refuse("solve failed: " + status_.reason);
+  set("accepted", 1.0);
+  set("keyframe", window_.newest().keyframe ? 1.0 : 0.0);
+
+  // Marginalize the oldest state once K keyframes are exceeded.
+  const auto t0 = std::chrono::steady_clock::now();
+  int marginalized = 0, prior_rank = window_.prior ? window_.prior->prior->numResiduals() : 0;
+  while (window_.numKeyframes() > options_.window_size) {
+    try {
+      const MarginalizationReport r = marginalizeOldest(window_, links_, factors_, options_);
+      marginalized += r.features;
+      prior_rank = r.prior_rank;
+    } catch (const Error& e) {
+      diverge(std::string("marginalization failed: ") + e.what(), tracks.t);
+      return InputStatus::ok();
+    }
+    factors_.clear();  // they name blocks that are gone
+  }
+  set("marginalization_ms", msSince(t0));
+  set("marginalized_features", marginalized);
+  set("prior_rank", prior_rank);
+
+  // Forget what no longer can be used: IMU before the oldest state, old dropped frames.
+  const double t_oldest = window_.frames.begin()->second.t;
+  auto keep_from = std::upper_bound(imu_.begin(), imu_.end(), t_oldest,
+                                    [](double t, const ImuSample& s) { return t < s.t; });
+  if (keep_from != imu_.begin()) --keep_from;
+  imu_.erase(imu_.begin(), keep_from);
+  while (!recent_.empty() &&
+         (recent_.begin()->second.t <= t_oldest ||
+          static_cast<int>(recent_.size()) > options_.promotion_frames))
+    recent_.erase(recent_.begin());
+
+  set("window_states", window_.frames.size());
+  set("promoted_frames", promoted_);
+  set("range_features_lost", range_lost_);
+  set("imu_gaps", imu_gaps_);
+  set("repropagations", repropagations_);
+  return InputStatus::ok();
+}
+
+// A range feature is anchored at the image that created it, track_length − 1 images before
+// this one (docs/frontend.md); that image is promoted to a keyframe, and put back into the
+// window if it had been dropped.
+void SlidingWindowEstimator::Impl::addRangeFeatures(const FrameTracks& mature,
+                                                    uint64_t frame_index) {
+  for (const Observation& o : mature.obs) {
+    if (!o.is_range_feature || window_.features.count(o.track_id) ||
+        window_.retired_tracks.count(o.track_id))
+      continue;
+    const uint64_t back = static_cast<uint64_t>(o.track_length - 1);
+    const uint64_t creation = frame_index > back ? frame_index - back : 0;
+    WindowFrame* anchor = nullptr;
+    if (auto it = window_.frames.find(creation); it != window_.frames.end() && creation > 0) {
+      anchor = &it->second;
+    } else if (auto r = recent_.find(creation);
+               r != recent_.end() && r->second.t > window_.frames.begin()->second.t) {
+      WindowFrame promoted = r->second;
+      promoted.keyframe = true;
+      recent_.erase(r);
+      anchor = &insertFrame(promoted);
+      ++promoted_;
+    }
+    if (!anchor) {
+      LOG(WARNING) << "sliding: range feature " << o.track_id << " created at image "
+                   << creation << ", no longer in the window: not used";
+      window_.retired_tracks.insert(o.track_id);
+      ++range_lost_;
+      continue;
+    }
+    anchor->keyframe = true;
+    const RangeFeatureInit init =
+        initRangeFeature(o.range, sensors_.lrf.sigma, beam_, builder_.pixelSigmaNormalized());
+    if (!init.valid) {
+      window_.retired_tracks.insert(o.track_id);
+      ++range_lost_;
+      continue;
+    }
+    WindowFeature wf;
+    wf.track = o.track_id;
+    wf.anchor = anchor->frame;
+    wf.is_range_feature = true;
+    wf.range = o.range;
+    const Eigen::Vector3d v = init.feature.vector();
+    std::copy(v.data(), v.data() + 3, wf.block);
+    const auto seen = anchor->obs.find(o.track_id);
+    wf.bearing_from_beam = seen == anchor->obs.end();
+    wf.anchor_uv = wf.bearing_from_beam ? Eigen::Vector2d(v.x(), v.y()) : seen->second;
+    window_.features.emplace(wf.track, wf);
+  }
+}
+
+// Mature ordinary tracks fill the free slots, longest first, anchored at the oldest window
+// state that saw them (not the one about to leave), with depth from depth_init.
+void SlidingWindowEstimator::Impl::addOrdinaryFeatures(const FrameTracks& mature) {
+  int used = static_cast<int>(window_.features.size());
+  std::vector<const Observation*> candidates;
+  for (const Observation& o : mature.obs)
+    if (!o.is_range_feature && !window_.features.count(o.track_id) &&
+        !window_.retired_tracks.count(o.track_id))
+      candidates.push_back(&o);
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Observation* a, const Observation* b) {
+                     return a->track_length > b->track_length;
+                   });
+  const bool full = window_.numKeyframes() >= options_.window_size;
+  for (const Observation* o : candidates) {
+    if (used >= options_.max_features) break;
+    WindowFrame* anchor = nullptr;
+    int seen = 0;
+    for (auto it = window_.frames.begin(); it != window_.frames.end(); ++it) {
+      if (full && it == window_.frames.begin()) continue;
+      if (!it->second.obs.count(o->track_id)) continue;
+      if (!anchor) anchor = &it->second;
+      ++seen;
+    }
+    if (!anchor || seen < 2) continue;
+    const Eigen::Vector2d uv = anchor->obs.at(o->track_id);
+    const auto rho = initialInverseDepth(*anchor, uv);
+    if (!rho || *rho < options_.min_inverse_depth) {
+      window_.retired_tracks.insert(o->track_id);
+      continue;
+    }
+    WindowFeature wf;
+    wf.track = o->track_id;
+    wf.anchor = anchor->frame;
+    wf.block[0] = uv.x();
+    wf.block[1] = uv.y();
+    wf.block[2] = *rho;
+    wf.anchor_uv = uv;
+    window_.features.emplace(wf.track, wf);
+    ++used;
+  }
+}
+
+bool SlidingWindowEstimator::Impl::solveAndRecover(double t) {
+  // Re-preintegrate the links whose start biases moved past the thresholds.
+  for (auto& [i, pre] : links_) {
+    const NavState s = window_.frames.at(i).navState();
+    auto copy = std::make_shared<ImuPreintegration>(*pre);
+    if (copy->repropagateIfNeeded(s.b_g, s.b_a)) {
+      pre = copy;
+      ++repropagations_;
+    }
+  }
+  FactorCounts counts;
+  factors_ = builder_.build(window_, links_, &counts);
+  auto problem = builder_.problem(window_, factors_);
+
+  ceres::Solver::Options so;
+  so.linear_solver_type = options_.linear_solver == "sparse_schur" ? ceres::SPARSE_SCHUR
+                                                                   : ceres::SPARSE_NORMAL_CHOLESKY;
+  so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  so.max_num_iterations = options_.max_iterations;
+  so.max_solver_time_in_seconds = options_.max_solver_time;
+  so.num_threads = options_.num_threads;
+  so.minimizer_progress_to_stdout = false;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  const auto t0 = std::chrono::steady_clock::now();
+  ceres::Solve(so, problem.get(), &summary);
+  set("solve_ms", msSince(t0));
+  VLOG(1) << "sliding: t " << t << " " << summary.BriefReport();
+
+  int range_features = 0;
+  for (const auto& [track, f] : window_.features) range_features += f.is_range_feature ? 1 : 0;
+  set("window_states", window_.frames.size());
+  set("features", window_.features.size());
+  set("range_features", range_features);
+  set("factors", factors_.size());
+  set("reprojection_factors", counts.reprojection);
+  set("range_factors", counts.range_feature);
+  set("facet_factors", counts.range_facet);
+  set("facets_refused", counts.facets_refused);
+  set("iterations", summary.iterations.size() > 0 ? summary.iterations.size() - 1 : 0);
+  set("cost_before", summary.initial_cost);
+  set("cost_after", summary.final_cost);
+
+  if (!summary.IsSolutionUsable() || !std::isfinite(summary.final_cost)) {
+    diverge("Ceres solve failed: " + summary.message, t);
+    return false;
+  }
+  for (const auto& [id, f] : window_.frames)
+    if (!Eigen::Map<const Eigen::VectorXd>(f.pose, 7).allFinite() ||
+        !Eigen::Map<const Eigen::VectorXd>(f.speed_bias, 9).allFinite()) {
+      diverge("non-finite state after the solve", t);
+      return false;
+    }
+
+  // Covariance of the newest state: the inverse of the Schur complement of the window's
+  // information matrix JᵀJ (prior included) onto its 15 tangent coordinates.
+  const auto t1 = std::chrono::steady_clock::now();
+  WindowFrame& newest = window_.newest();
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = {newest.pose, newest.speed_bias};
+  for (auto& [id, f] : window_.frames)
+    if (id != newest.frame) {
+      eo.parameter_blocks.push_back(f.pose);
+      eo.parameter_blocks.push_back(f.speed_bias);
+    }
+  for (auto& [track, f] : window_.features) eo.parameter_blocks.push_back(f.block);
+  ceres::CRSMatrix crs;
+  problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs);
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int r = 0; r < crs.num_rows; ++r)
+    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) J(r, crs.cols[k]) = crs.values[k];
+  const Eigen::MatrixXd H = J.transpose() * J;
+  const Eigen::LLT<Eigen::MatrixXd> llt(H);
+  if (llt.info() != Eigen::Success) {
+    diverge("information matrix not positive definite", t);
+    return false;
+  }
+  const Eigen::MatrixXd X = llt.solve(Eigen::MatrixXd::Identity(H.rows(), 15));
+  Matrix15 P_block = X.topRows(15);
+  P_block = 0.5 * (P_block + P_block.transpose()).eval();
+  const Matrix15 P = blockToErrorOrder(P_block);
+  set("covariance_ms", msSince(t1));
+  if (!P.allFinite() || P.diagonal().minCoeff() <= 0.0) {
+    diverge("newest-state covariance not positive", t);
+    return false;
+  }
+  if (std::sqrt(P.block<3, 3>(0, 0).trace()) > options_.max_position_sigma) {
+    diverge("position sigma beyond max_position_sigma", t);
+    return false;
+  }
+  estimate_.state = newest.navState();
+  estimate_.covariance = P;
+  return true;
+}
+
+SlidingWindowEstimator::SlidingWindowEstimator(const SlidingOptions& options,
+                                               const SensorOptions& sensors)
+    : impl_(std::make_unique<Impl>(options, sensors)) {}
+SlidingWindowEstimator::~SlidingWindowEstimator() = default;
+
+void SlidingWindowEstimator::initialize(const InitialState& prior) { impl_->initialize(prior); }
+InputStatus SlidingWindowEstimator::addImu(const ImuSample& s) { return impl_->addImu(s); }
+InputStatus SlidingWindowEstimator::addFrame(const FrameTracks& f) { return impl_->addFrame(f); }
+StateEstimate SlidingWindowEstimator::estimate() const { return impl_->estimate(); }
+EstimatorStatus SlidingWindowEstimator::status() const { return impl_->status(); }
+FrameDiagnostics SlidingWindowEstimator::lastFrameDiagnostics() const {
+  return impl_->lastFrameDiagnostics();
+}
+std::vector<NavState> SlidingWindowEstimator::windowStates() const {
+  return impl_->windowStates();
+}
+
+}  // namespace sirvio

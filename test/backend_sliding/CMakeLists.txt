@@ -1,0 +1,1 @@
+sirvio_add_module_tests(backend_sliding DEPS sirvio_backend_sliding sirvio_sim)
