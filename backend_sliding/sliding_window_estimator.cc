@@ -3,7 +3,8 @@
 #include <ceres/solver.h>
 #include <glog/logging.h>
 
-#include <Eigen/Cholesky>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -16,6 +17,7 @@
 #include "backend_sliding/window_state.h"
 #include "core/error.h"
 #include "core/lrf_beam.h"
+#include "core/time.h"
 #include "factors/anchored_inverse_depth.h"
 #include "factors/imu_factor.h"
 #include "factors/range_feature_factor.h"
@@ -260,7 +262,10 @@ InputStatus SlidingWindowEstimator::Impl::addFrame(const FrameTracks& tracks) {
   resetDiagnostics(false);
   if (auto refused = refuseIfNotRunning("frame")) return *refused;
   if (!std::isfinite(tracks.t)) return refuse("frame with a non-finite time");
-  if (tracks.t <= window_.newest().t)
+  // A first image at the prior's own time gives its observations to the first state.
+  const bool at_prior = window_.frames.size() == 1 && window_.newest().obs.empty() &&
+                        toNanoseconds(tracks.t) == toNanoseconds(window_.newest().t);
+  if (tracks.t <= window_.newest().t && !at_prior)
     return refuse("frame out of order (t " + std::to_string(tracks.t) + ")");
   const uint64_t frame_index = ++frame_count_;
   for (const Observation& o : tracks.obs)
@@ -282,13 +287,24 @@ InputStatus SlidingWindowEstimator::Impl::addFrame(const FrameTracks& tracks) {
     recent_.emplace(id, dropped);
   }
 
-  WindowFrame f;
-  f.frame = frame_index;
-  f.t = tracks.t;
-  for (const Observation& o : tracks.obs) f.obs[o.track_id] = o.uv;
-  if (tracks.range) f.range = tracks.range->range;
-  f.keyframe = isKeyframe(f);
-  insertFrame(f);
+  if (at_prior) {
+    // The first state becomes this image's, under its image index.
+    WindowFrame first = window_.newest();
+    window_.frames.clear();
+    first.frame = frame_index;
+    for (const Observation& o : tracks.obs) first.obs[o.track_id] = o.uv;
+    if (tracks.range) first.range = tracks.range->range;
+    window_.frames.emplace(frame_index, first);
+    window_.prior->blocks = {BlockRef::pose(frame_index), BlockRef::speedBias(frame_index)};
+  } else {
+    WindowFrame f;
+    f.frame = frame_index;
+    f.t = tracks.t;
+    for (const Observation& o : tracks.obs) f.obs[o.track_id] = o.uv;
+    if (tracks.range) f.range = tracks.range->range;
+    f.keyframe = isKeyframe(f);
+    insertFrame(f);
+  }
 
   const FrameTracks mature = matureTracks(tracks, options_.min_track_length);
   if (options_.lrf_mode == "range_feature") addRangeFeatures(mature, frame_index);
@@ -497,11 +513,15 @@ bool SlidingWindowEstimator::Impl::solveAndRecover(double t) {
   for (auto& [track, f] : window_.features) eo.parameter_blocks.push_back(f.block);
   ceres::CRSMatrix crs;
   problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs);
-  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  std::vector<Eigen::Triplet<double>> entries;
+  entries.reserve(crs.values.size());
   for (int r = 0; r < crs.num_rows; ++r)
-    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) J(r, crs.cols[k]) = crs.values[k];
-  const Eigen::MatrixXd H = J.transpose() * J;
-  const Eigen::LLT<Eigen::MatrixXd> llt(H);
+    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k)
+      entries.emplace_back(r, crs.cols[k], crs.values[k]);
+  Eigen::SparseMatrix<double> J(crs.num_rows, crs.num_cols);
+  J.setFromTriplets(entries.begin(), entries.end());
+  const Eigen::SparseMatrix<double> H = J.transpose() * J;
+  const Eigen::SimplicialLLT<Eigen::SparseMatrix<double>> llt(H);
   if (llt.info() != Eigen::Success) {
     diverge("information matrix not positive definite", t);
     return false;
