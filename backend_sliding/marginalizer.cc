@@ -1,10 +1,17 @@
 #include "backend_sliding/marginalizer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <set>
 
+#include <ceres/crs_matrix.h>
+#include <ceres/problem.h>
+
+#include <Eigen/QR>
+
 #include "core/error.h"
+#include "factors/pose_manifold.h"
 
 namespace sirvio {
 
@@ -28,10 +35,8 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
   const std::set<BlockRef> newest_blocks = {BlockRef::pose(newest.frame),
                                             BlockRef::speedBias(newest.frame)};
 
-  MarginalizationBuilder builder;
-  std::map<BlockRef, int> index;
-  std::vector<BlockRef> kept;
-  std::vector<Eigen::VectorXd> values;  // kept alive: the builder evaluates at these
+  // The factors to fold in, and their blocks at the linearization values.
+  std::vector<const WindowFactor*> selected;
   for (const WindowFactor& f : factors) {
     if (!touches(f, marg)) continue;
     // The newest frame, when it is no keyframe, leaves the window without a prior: a factor
@@ -40,27 +45,96 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
       ++report.dropped_factors;
       continue;
     }
-    std::vector<int> ids;
-    for (const BlockRef& b : f.blocks) {
-      auto it = index.find(b);
-      if (it == index.end()) {
-        values.push_back(window.linearizationValue(b, options.first_estimate_jacobians));
-        const bool m = marg.count(b) > 0;
-        it = index.emplace(b, builder.addBlock(b.priorBlock(), values.back().data(), m)).first;
-        if (!m) kept.push_back(b);
-      }
-      ids.push_back(it->second);
+    selected.push_back(&f);
+  }
+  std::map<BlockRef, Eigen::VectorXd> values;
+  for (const WindowFactor* f : selected)
+    for (const BlockRef& b : f->blocks)
+      if (!values.count(b))
+        values.emplace(b, window.linearizationValue(b, options.first_estimate_jacobians));
+
+  // A throw-away problem over copies of those values: Ceres' own evaluator gives the
+  // whitened, robustified (Triggs-corrected) residuals and tangent-space Jacobians.
+  ceres::Problem::Options po;
+  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  PoseManifold pose_manifold;
+  ceres::Problem problem(po);
+  for (auto& [b, v] : values)
+    problem.AddParameterBlock(v.data(), static_cast<int>(v.size()),
+                              b.kind == BlockRef::Kind::kPose ? &pose_manifold : nullptr);
+  for (const WindowFactor* f : selected) {
+    std::vector<double*> params;
+    for (const BlockRef& b : f->blocks) params.push_back(values.at(b).data());
+    // A factor that cannot be evaluated at the linearization point (a feature behind a
+    // camera at its first estimate) is left out rather than linearized at nonsense.
+    std::vector<double> r(f->cost->num_residuals());
+    if (!f->cost->Evaluate(params.data(), r.data(), nullptr)) {
+      ++report.dropped_factors;
+      continue;
     }
-    builder.addResidual(*f.cost, f.loss.get(), ids);
+    problem.AddResidualBlock(f->cost.get(), f->loss.get(), params);
     ++report.factors;
   }
+  ceres::Problem::EvaluateOptions eo;
+  std::vector<BlockRef> kept;
+  int nm = 0, nk = 0;
+  for (auto& [b, v] : values)
+    if (marg.count(b)) {
+      eo.parameter_blocks.push_back(v.data());
+      nm += b.priorBlock().tangentSize();
+    }
+  for (auto& [b, v] : values)
+    if (!marg.count(b)) {
+      eo.parameter_blocks.push_back(v.data());
+      kept.push_back(b);
+      nk += b.priorBlock().tangentSize();
+    }
+  std::vector<double> residuals;
+  ceres::CRSMatrix crs;
+  if (!problem.Evaluate(eo, nullptr, &residuals, nullptr, &crs))
+    throw Error("marginalization: the factors cannot be evaluated");
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int r = 0; r < crs.num_rows; ++r)
+    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) J(r, crs.cols[k]) = crs.values[k];
+  const Eigen::Map<const Eigen::VectorXd> r(residuals.data(), residuals.size());
 
-  auto prior = std::make_shared<MarginalizationPrior>(builder.build(options.marginalization));
-  report.prior_rank = prior->numResiduals();
-  report.prior_tangent_size = prior->tangentSize();
-  if (prior->numResiduals() > 0) {
-    for (size_t k = 0; k < kept.size(); ++k)
-      window.setLinearizationPoint(kept[k], prior->linearizationPoint()[k]);
+  // Square-root marginalization: a QR of the marginalized columns, Qᵀ[J_m J_k r] =
+  // [R_m ∗ ∗; 0 J_k' r'], leaves [J_k' r'] as the square root of the Schur complement; a
+  // second QR compresses it to at most nk rows. H is never formed.
+  // The marginalized columns are scaled to unit norm first, so that the rank decision is
+  // relative to each block's own information (a range feature's inverse depth at 12 km has
+  // 1e12 times the information of a global position).
+  Eigen::MatrixXd Jk_r(J.rows(), nk + 1);
+  Jk_r << J.rightCols(nk), r;
+  int rank_m = 0;
+  if (nm > 0) {
+    Eigen::MatrixXd Jm = J.leftCols(nm);
+    for (int c = 0; c < nm; ++c)
+      if (Jm.col(c).norm() > 0.0) Jm.col(c) /= Jm.col(c).norm();
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_m(Jm);
+    qr_m.setThreshold(std::sqrt(options.marginalization.min_eigenvalue));
+    rank_m = static_cast<int>(qr_m.rank());
+    Jk_r = qr_m.householderQ().transpose() * Jk_r;
+  }
+  const Eigen::MatrixXd rest = Jk_r.bottomRows(Jk_r.rows() - rank_m);
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr_k(rest);
+  const int rows = std::min<int>(static_cast<int>(rest.rows()), nk);
+  const Eigen::MatrixXd R = qr_k.matrixQR().topRows(rows).triangularView<Eigen::Upper>();
+
+  std::vector<PriorBlock> blocks;
+  std::vector<Eigen::VectorXd> x_lin;
+  for (const BlockRef& b : kept) {
+    blocks.push_back(b.priorBlock());
+    x_lin.push_back(values.at(b));
+  }
+  report.prior_tangent_size = nk;
+  if (rows > 0 && nk > 0) {
+    auto prior = std::make_shared<MarginalizationPrior>(MarginalizationPrior::fromSquareRoot(
+        blocks, x_lin, R.leftCols(nk), R.col(nk)));
+    report.prior_rank = prior->numResiduals();
+    for (size_t k = 0; k < kept.size(); ++k) window.setLinearizationPoint(kept[k], x_lin[k]);
     window.prior = WindowPrior{prior, kept};
   } else {
     window.prior.reset();

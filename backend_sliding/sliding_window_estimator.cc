@@ -1,10 +1,10 @@
 #include "backend_sliding/sliding_window_estimator.h"
 
+#include <ceres/crs_matrix.h>
 #include <ceres/solver.h>
 #include <glog/logging.h>
 
-#include <Eigen/SparseCholesky>
-#include <Eigen/SparseCore>
+#include <Eigen/QR>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -500,34 +500,50 @@ bool SlidingWindowEstimator::Impl::solveAndRecover(double t) {
     }
 
   // Covariance of the newest state: the inverse of the Schur complement of the window's
-  // information matrix JᵀJ (prior included) onto its 15 tangent coordinates.
+  // information JᵀJ (prior included) onto its 15 tangent coordinates. JᵀJ squares the
+  // condition number of J (at 12 km, position known to kilometres, relative poses to
+  // millimetres, range-feature inverse depths to 1e-8 /m), so no Cholesky of JᵀJ: a QR of the
+  // column-scaled J with the newest state's columns last, J D = Q R, gives
+  //   Σ_newest = D_n R_nn⁻¹ R_nn⁻ᵀ D_n
+  // with R_nn the trailing 15×15 block of R.
   const auto t1 = std::chrono::steady_clock::now();
   WindowFrame& newest = window_.newest();
   ceres::Problem::EvaluateOptions eo;
-  eo.parameter_blocks = {newest.pose, newest.speed_bias};
+  for (auto& [track, f] : window_.features) eo.parameter_blocks.push_back(f.block);
   for (auto& [id, f] : window_.frames)
     if (id != newest.frame) {
       eo.parameter_blocks.push_back(f.pose);
       eo.parameter_blocks.push_back(f.speed_bias);
     }
-  for (auto& [track, f] : window_.features) eo.parameter_blocks.push_back(f.block);
+  eo.parameter_blocks.push_back(newest.pose);
+  eo.parameter_blocks.push_back(newest.speed_bias);
   ceres::CRSMatrix crs;
-  problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs);
-  std::vector<Eigen::Triplet<double>> entries;
-  entries.reserve(crs.values.size());
-  for (int r = 0; r < crs.num_rows; ++r)
-    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k)
-      entries.emplace_back(r, crs.cols[k], crs.values[k]);
-  Eigen::SparseMatrix<double> J(crs.num_rows, crs.num_cols);
-  J.setFromTriplets(entries.begin(), entries.end());
-  const Eigen::SparseMatrix<double> H = J.transpose() * J;
-  const Eigen::SimplicialLLT<Eigen::SparseMatrix<double>> llt(H);
-  if (llt.info() != Eigen::Success) {
-    diverge("information matrix not positive definite", t);
+  if (!problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs)) {
+    diverge("a factor cannot be evaluated at the solution", t);
     return false;
   }
-  const Eigen::MatrixXd X = llt.solve(Eigen::MatrixXd::Identity(H.rows(), 15));
-  Matrix15 P_block = X.topRows(15);
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int r = 0; r < crs.num_rows; ++r)
+    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) J(r, crs.cols[k]) = crs.values[k];
+  const Eigen::VectorXd norms = J.colwise().norm();
+  if (!(norms.minCoeff() > 0.0) || !norms.allFinite() || J.rows() < J.cols()) {
+    diverge("information matrix singular (a state or feature without information)", t);
+    return false;
+  }
+  const Eigen::VectorXd d = norms.cwiseInverse();
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(J * d.asDiagonal());
+  const int n = static_cast<int>(J.cols());
+  const Eigen::Matrix<double, 15, 15> R_nn =
+      qr.matrixQR().block(n - 15, n - 15, 15, 15).triangularView<Eigen::Upper>();
+  const double min_pivot = R_nn.diagonal().cwiseAbs().minCoeff();
+  if (!(min_pivot > 1e-12 * qr.matrixQR().diagonal().cwiseAbs().maxCoeff())) {
+    diverge("information matrix not positive definite (rank-deficient Jacobian)", t);
+    return false;
+  }
+  const Eigen::Matrix<double, 15, 15> R_inv =
+      R_nn.triangularView<Eigen::Upper>().solve(Eigen::Matrix<double, 15, 15>::Identity());
+  const Eigen::Matrix<double, 15, 1> d_n = d.tail(15);
+  Matrix15 P_block = d_n.asDiagonal() * (R_inv * R_inv.transpose()) * d_n.asDiagonal();
   P_block = 0.5 * (P_block + P_block.transpose()).eval();
   const Matrix15 P = blockToErrorOrder(P_block);
   set("covariance_ms", msSince(t1));

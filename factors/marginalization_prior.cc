@@ -105,6 +105,29 @@ MarginalizationPrior::MarginalizationPrior(const std::vector<PriorBlock>& blocks
   r0_ = es.lambda.cwiseSqrt().cwiseInverse().asDiagonal() * (es.V.transpose() * s);
 }
 
+MarginalizationPrior MarginalizationPrior::fromSquareRoot(const std::vector<PriorBlock>& blocks,
+                                                          const std::vector<Eigen::VectorXd>& x_lin,
+                                                          const Eigen::MatrixXd& J,
+                                                          const Eigen::VectorXd& r0) {
+  if (blocks.size() != x_lin.size())
+    throw Error("marginalization: blocks and x_lin differ in length");
+  MarginalizationPrior prior;
+  int offset = 0;
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    if (x_lin[b].size() != blocks[b].ambient_size)
+      throw Error("marginalization: x_lin of a block has the wrong size");
+    prior.offsets_.push_back(offset);
+    offset += blocks[b].tangentSize();
+  }
+  if (J.cols() != offset || J.rows() != r0.size())
+    throw Error("marginalization: J and r0 do not match the blocks' tangent sizes");
+  prior.blocks_ = blocks;
+  prior.x_lin_ = x_lin;
+  prior.J_ = J;
+  prior.r0_ = r0;
+  return prior;
+}
+
 Eigen::VectorXd MarginalizationPrior::residual(
     const std::vector<const double*>& x, std::vector<Eigen::MatrixXd>* tangent_jacobians) const {
   if (x.size() != blocks_.size()) throw Error("marginalization prior: wrong number of blocks");

@@ -45,6 +45,14 @@ class MarginalizationPrior {
                        const std::vector<Eigen::VectorXd>& x_lin, const Eigen::MatrixXd& H,
                        const Eigen::VectorXd& g, const MarginalizationOptions& options = {});
 
+  // A prior already in square-root form, r(x) = r₀ + J (x ⊟ x_lin) over `blocks` (all kept),
+  // as a square-root marginalizer produces it by QR without ever forming H (Demmel et al.,
+  // "Square Root Marginalization for Sliding-Window Bundle Adjustment", ICCV 2021). H = JᵀJ
+  // squares the condition number, which a high-altitude window cannot afford.
+  static MarginalizationPrior fromSquareRoot(const std::vector<PriorBlock>& blocks,
+                                             const std::vector<Eigen::VectorXd>& x_lin,
+                                             const Eigen::MatrixXd& J, const Eigen::VectorXd& r0);
+
   // The kept blocks and their linearization point.
   const std::vector<PriorBlock>& blocks() const { return blocks_; }
   const std::vector<Eigen::VectorXd>& linearizationPoint() const { return x_lin_; }
@@ -60,6 +68,8 @@ class MarginalizationPrior {
                            std::vector<Eigen::MatrixXd>* tangent_jacobians = nullptr) const;
 
  private:
+  MarginalizationPrior() = default;
+
   std::vector<PriorBlock> blocks_;
   std::vector<Eigen::VectorXd> x_lin_;
   std::vector<int> offsets_;  // tangent offset of each kept block
