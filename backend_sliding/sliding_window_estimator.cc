@@ -1,16 +1,16 @@
 #include "backend_sliding/sliding_window_estimator.h"
 
-#include <ceres/crs_matrix.h>
 #include <ceres/solver.h>
 #include <glog/logging.h>
 
-#include <Eigen/QR>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <sstream>
 
+#include "backend_sliding/covariance_recovery.h"
+#include "backend_sliding/estimator_access.h"
 #include "backend_sliding/feature_depth.h"
 #include "backend_sliding/marginalizer.h"
 #include "backend_sliding/window_factors.h"
@@ -104,6 +104,9 @@ class SlidingWindowEstimator::Impl {
   StateEstimate estimate() const { return estimate_; }
   EstimatorStatus status() const { return status_; }
   FrameDiagnostics lastFrameDiagnostics() const { return diagnostics_; }
+
+  const WindowState& window() const { return window_; }
+  const ImuLinks& imuLinks() const { return links_; }
 
   std::vector<NavState> windowStates() const {
     std::vector<NavState> out;
@@ -499,62 +502,19 @@ bool SlidingWindowEstimator::Impl::solveAndRecover(double t) {
       return false;
     }
 
-  // Covariance of the newest state: the inverse of the Schur complement of the window's
-  // information JᵀJ (prior included) onto its 15 tangent coordinates. JᵀJ squares the
-  // condition number of J (at 12 km, position known to kilometres, relative poses to
-  // millimetres, range-feature inverse depths to 1e-8 /m), so no Cholesky of JᵀJ: a QR of the
-  // column-scaled J with the newest state's columns last, J D = Q R, gives
-  //   Σ_newest = D_n R_nn⁻¹ R_nn⁻ᵀ D_n
-  // with R_nn the trailing 15×15 block of R.
   const auto t1 = std::chrono::steady_clock::now();
-  WindowFrame& newest = window_.newest();
-  ceres::Problem::EvaluateOptions eo;
-  for (auto& [track, f] : window_.features) eo.parameter_blocks.push_back(f.block);
-  for (auto& [id, f] : window_.frames)
-    if (id != newest.frame) {
-      eo.parameter_blocks.push_back(f.pose);
-      eo.parameter_blocks.push_back(f.speed_bias);
-    }
-  eo.parameter_blocks.push_back(newest.pose);
-  eo.parameter_blocks.push_back(newest.speed_bias);
-  ceres::CRSMatrix crs;
-  if (!problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs)) {
-    diverge("a factor cannot be evaluated at the solution", t);
-    return false;
-  }
-  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
-  for (int r = 0; r < crs.num_rows; ++r)
-    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) J(r, crs.cols[k]) = crs.values[k];
-  const Eigen::VectorXd norms = J.colwise().norm();
-  if (!(norms.minCoeff() > 0.0) || !norms.allFinite() || J.rows() < J.cols()) {
-    diverge("information matrix singular (a state or feature without information)", t);
-    return false;
-  }
-  const Eigen::VectorXd d = norms.cwiseInverse();
-  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(J * d.asDiagonal());
-  const int n = static_cast<int>(J.cols());
-  const Eigen::Matrix<double, 15, 15> R_nn =
-      qr.matrixQR().block(n - 15, n - 15, 15, 15).triangularView<Eigen::Upper>();
-  const double min_pivot = R_nn.diagonal().cwiseAbs().minCoeff();
-  if (!(min_pivot > 1e-12 * qr.matrixQR().diagonal().cwiseAbs().maxCoeff())) {
-    diverge("information matrix not positive definite (rank-deficient Jacobian)", t);
-    return false;
-  }
-  const Eigen::Matrix<double, 15, 15> R_inv =
-      R_nn.triangularView<Eigen::Upper>().solve(Eigen::Matrix<double, 15, 15>::Identity());
-  const Eigen::Matrix<double, 15, 1> d_n = d.tail(15);
-  Matrix15 P_block = d_n.asDiagonal() * (R_inv * R_inv.transpose()) * d_n.asDiagonal();
-  P_block = 0.5 * (P_block + P_block.transpose()).eval();
-  const Matrix15 P = blockToErrorOrder(P_block);
+  const NewestCovariance cov = newestStateCovariance(*problem, window_);
   set("covariance_ms", msSince(t1));
-  if (!P.allFinite() || P.diagonal().minCoeff() <= 0.0) {
-    diverge("newest-state covariance not positive", t);
+  if (!cov.ok) {
+    diverge(cov.failure, t);
     return false;
   }
+  const Matrix15& P = cov.covariance;
   if (std::sqrt(P.block<3, 3>(0, 0).trace()) > options_.max_position_sigma) {
     diverge("position sigma beyond max_position_sigma", t);
     return false;
   }
+  const WindowFrame& newest = window_.newest();
   estimate_.state = newest.navState();
   estimate_.covariance = P;
   return true;
@@ -575,6 +535,13 @@ FrameDiagnostics SlidingWindowEstimator::lastFrameDiagnostics() const {
 }
 std::vector<NavState> SlidingWindowEstimator::windowStates() const {
   return impl_->windowStates();
+}
+
+const WindowState& SlidingWindowAccess::window(const SlidingWindowEstimator& e) {
+  return e.impl_->window();
+}
+const ImuLinks& SlidingWindowAccess::imuLinks(const SlidingWindowEstimator& e) {
+  return e.impl_->imuLinks();
 }
 
 }  // namespace sirvio

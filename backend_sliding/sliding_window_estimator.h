@@ -31,6 +31,7 @@ class SlidingWindowEstimator final : public Estimator {
   std::vector<NavState> windowStates() const;
 
  private:
+  friend struct SlidingWindowAccess;  // backend_sliding/estimator_access.h
   class Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -34,6 +34,9 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
   config.read("sensors", sensors);
   sim_options.mode = "features";
   sim_options.duration = duration;
+  // Hidden range features would stay alive and block new ones (at most 3 alive): with the
+  // hiding, the simulator creates one every second regardless.
+  if (hide_range_features_until > 0.0) sim_options.features.max_range_features = 0;
   SlidingOptions options;
   options.lrf_mode = lrf_mode;
   // At 12 km and 50 m/s the image moves 1.3 px/s: keyframes 2 s apart give the window 27 px
@@ -120,7 +123,9 @@ TEST(SlidingScaleTest, WithoutTheLrfTheScaleErrorStays) {
   ASSERT_FALSE(run.diverged);
   // Constant velocity: nothing observes scale; the error stays near its initial 10 m/s.
   for (const auto& [s, e] : run.v_error)
-    if (s >= 10) EXPECT_GT(e, 0.5 * run.initial_v_error) << "at " << s << " s";
+    if (s >= 10) {
+      EXPECT_GT(e, 0.5 * run.initial_v_error) << "at " << s << " s";
+    }
 }
 
 TEST(SlidingScaleTest, MarginalizationPriorDoesNotLockTheWrongScale) {

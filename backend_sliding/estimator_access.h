@@ -1,0 +1,16 @@
+#pragma once
+
+#include "backend_sliding/sliding_window_estimator.h"
+#include "backend_sliding/window_factors.h"
+#include "backend_sliding/window_state.h"
+
+// Read access to a SlidingWindowEstimator's window for tests and diagnostics, kept out of
+// the public header so that it stays small.
+namespace sirvio {
+
+struct SlidingWindowAccess {
+  static const WindowState& window(const SlidingWindowEstimator& e);
+  static const ImuLinks& imuLinks(const SlidingWindowEstimator& e);
+};
+
+}  // namespace sirvio
