@@ -2,6 +2,8 @@
 
 #include <ceres/crs_matrix.h>
 
+#include <glog/logging.h>
+
 #include <Eigen/QR>
 
 namespace sirvio {
@@ -38,6 +40,8 @@ NewestCovariance newestStateCovariance(ceres::Problem& problem, WindowState& win
       qr.matrixQR().block(n - 15, n - 15, 15, 15).triangularView<Eigen::Upper>();
   if (!(R_nn.diagonal().cwiseAbs().minCoeff() >
         1e-12 * qr.matrixQR().diagonal().cwiseAbs().maxCoeff())) {
+    VLOG(1) << "sliding: newest-state pivots " << R_nn.diagonal().transpose() << " of max "
+            << qr.matrixQR().diagonal().cwiseAbs().maxCoeff();
     out.failure = "information matrix not positive definite (rank-deficient Jacobian)";
     return out;
   }

@@ -114,7 +114,7 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
     for (int c = 0; c < nm; ++c)
       if (Jm.col(c).norm() > 0.0) Jm.col(c) /= Jm.col(c).norm();
     Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_m(Jm);
-    qr_m.setThreshold(std::sqrt(options.marginalization.min_eigenvalue));
+    qr_m.setThreshold(options.marginalization_rank_tolerance);
     rank_m = static_cast<int>(qr_m.rank());
     Jk_r = qr_m.householderQ().transpose() * Jk_r;
   }

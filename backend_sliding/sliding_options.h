@@ -4,7 +4,6 @@
 
 #include "core/config.h"
 #include "factors/imu_preintegration.h"
-#include "factors/marginalization_prior.h"
 
 // The "sliding:" section of a config file: every setting of the sliding-window smoother
 // (docs/sliding_window.md). Names shared with the EKF's section (lrf_mode, depth_init,
@@ -39,7 +38,10 @@ struct SlidingOptions {
 
   // Marginalization.
   bool first_estimate_jacobians = true;  // linearize marginalized factors at the prior's x_lin
-  MarginalizationOptions marginalization;
+  // Relative pivot of the column-scaled QR below which a marginalized direction counts as
+  // unobserved. Small: at 12 km the global position's information is 1e-8 of a pose
+  // column's, and it must survive.
+  double marginalization_rank_tolerance = 1e-12;
   PreintegrationOptions preintegration;
 
   // Divergence: a newest-state position step or covariance beyond these is divergence.
@@ -85,8 +87,9 @@ struct SlidingOptions {
     v.field("num_threads", num_threads, "solver threads", Check::atLeast(1));
     v.field("first_estimate_jacobians", first_estimate_jacobians,
             "marginalize at the blocks' first linearization point");
-    v.field("min_eigenvalue", marginalization.min_eigenvalue,
-            "Schur-complement eigenvalues at or below this are dropped", Check::positive());
+    v.field("marginalization_rank_tolerance", marginalization_rank_tolerance,
+            "relative QR pivot below which a marginalized direction is unobserved",
+            Check::positive());
     v.section("preintegration", preintegration);
     v.field("max_position_sigma", max_position_sigma,
             "m; a newest-state position sigma beyond this is divergence", Check::positive());

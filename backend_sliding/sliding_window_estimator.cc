@@ -3,6 +3,7 @@
 #include <ceres/solver.h>
 #include <glog/logging.h>
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -65,16 +66,18 @@ class SlidingWindowEstimator::Impl {
     first.keyframe = true;
     first.setNavState(prior.state);
     window_.frames.emplace(first.frame, first);
-    // The prior is a Gaussian on the first state: H = P⁻¹ in block tangent order, g = 0.
+    // The prior is a Gaussian on the first state, in square-root form: r = W (x ⊟ x̂) with
+    // W = L⁻¹ for P = L Lᵀ (block tangent order), whatever the spread of its sigmas.
     const Matrix15 P = errorToBlockOrder(prior.covariance);
-    const Eigen::MatrixXd H = P.inverse();
+    const Eigen::LLT<Matrix15> llt(P);
+    const Matrix15 W = llt.matrixL().solve(Matrix15::Identity());
     std::vector<Eigen::VectorXd> x_lin = {
         Eigen::Map<const Eigen::VectorXd>(first.pose, 7),
         Eigen::Map<const Eigen::VectorXd>(first.speed_bias, 9)};
     window_.prior = WindowPrior{
-        std::make_shared<MarginalizationPrior>(
-            std::vector<PriorBlock>{PriorBlock::pose(), PriorBlock::euclidean(9)},
-            std::vector<bool>{false, false}, x_lin, H, Eigen::VectorXd::Zero(15)),
+        std::make_shared<MarginalizationPrior>(MarginalizationPrior::fromSquareRoot(
+            {PriorBlock::pose(), PriorBlock::euclidean(9)}, x_lin, W,
+            Eigen::VectorXd::Zero(15))),
         {BlockRef::pose(0), BlockRef::speedBias(0)}};
     estimate_.state = prior.state;
     estimate_.covariance = prior.covariance;

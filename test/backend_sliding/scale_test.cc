@@ -7,6 +7,7 @@
 #include <map>
 
 #include "backend_sliding/sliding_window_estimator.h"
+#include "backend_sliding/estimator_access.h"
 #include "core/config.h"
 #include "test/backend_sliding/sliding_test_support.h"
 
@@ -18,14 +19,34 @@ namespace sirvio {
 namespace {
 
 struct ScaleRun {
+  double prior_scale_sigma = 0.0;  // σ of a relative scale change under the final prior
   std::map<int, double> v_error;  // |δv| averaged over each whole second, m/s
   double initial_v_error = 0.0;
   bool diverged = false;
 };
 
-ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duration,
-                      double hide_range_features_until = 0.0,
-                      const std::function<void(SlidingOptions*)>& tweak = nullptr) {
+// The information the window's marginalization prior holds on scale: along the tangent
+// direction of a relative scale change ε of the window (δp_i = ε (p_i − p_0), δv_i = ε v_i,
+// nothing else), σ_ε = 1 / ‖J d‖. A prior that had locked in the wrong scale (DM-VIO) would
+// show a small σ_ε without any range information.
+double priorScaleSigma(const WindowState& w) {
+  if (!w.prior) return INFINITY;
+  const MarginalizationPrior& prior = *w.prior->prior;
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(prior.tangentSize());
+  const Eigen::Vector3d p0 = w.frames.begin()->second.navState().p_WI;
+  int offset = 0;
+  for (size_t k = 0; k < w.prior->blocks.size(); ++k) {
+    const BlockRef& b = w.prior->blocks[k];
+    if (b.kind == BlockRef::Kind::kPose)
+      d.segment<3>(offset) = w.frames.at(b.id).navState().p_WI - p0;
+    else if (b.kind == BlockRef::Kind::kSpeedBias)
+      d.segment<3>(offset) = w.frames.at(b.id).navState().v_WI;
+    offset += b.priorBlock().tangentSize();
+  }
+  return 1.0 / (prior.jacobian() * d).norm();
+}
+
+ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duration) {
   const ConfigFile config =
       ConfigFile::load(std::string(SIRVIO_SOURCE_DIR) + "/config/scale_test.yaml");
   sim::SimOptions sim_options;
@@ -34,9 +55,6 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
   config.read("sensors", sensors);
   sim_options.mode = "features";
   sim_options.duration = duration;
-  // Hidden range features would stay alive and block new ones (at most 3 alive): with the
-  // hiding, the simulator creates one every second regardless.
-  if (hide_range_features_until > 0.0) sim_options.features.max_range_features = 0;
   SlidingOptions options;
   options.lrf_mode = lrf_mode;
   // At 12 km and 50 m/s the image moves 1.3 px/s: keyframes 2 s apart give the window 27 px
@@ -44,8 +62,9 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
   // against the attitude-driven velocity drift (docs/sliding_window.md, "Limits").
   options.keyframe_max_interval = 2.0;
   options.max_features = 40;
-  if (tweak) tweak(&options);
-  if (const char* seed_env = std::getenv("SLIDING_SEED")) seed = std::strtoull(seed_env, nullptr, 10);
+  // A seed no test uses can be tried without editing: SLIDING_SCALE_SEED=2.
+  if (const char* seed_env = std::getenv("SLIDING_SCALE_SEED"))
+    seed = std::strtoull(seed_env, nullptr, 10);
   SlidingWindowEstimator estimator(options, sensors);
   sim::SimulationStream stream(sim_options, sensors, seed);
 
@@ -68,25 +87,13 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
     auto& [sum, n] = sums[static_cast<int>(f.t)];
     sum += (est.state.v_WI - truth.v_WI).norm();
     ++n;
-    if (std::getenv("SLIDING_DEBUG") && n == 1 && static_cast<int>(f.t) % 5 == 0) {
-      const Eigen::Vector3d dv = est.state.v_WI - truth.v_WI, dp = est.state.p_WI - truth.p_WI;
-      std::printf("t %.0f dv %.2f %.2f %.2f dp %.0f %.0f %.0f sig_v %.2f\n", f.t, dv.x(), dv.y(),
-                  dv.z(), dp.x(), dp.y(), dp.z(), std::sqrt(est.covariance(3, 3)));
-    }
   };
-  if (hide_range_features_until > 0.0)
-    hooks.filter = [=](FrameTracks* f) {
-      if (f->t >= hide_range_features_until) return;
-      std::vector<Observation> kept;
-      for (const Observation& o : f->obs)
-        if (!o.is_range_feature) kept.push_back(o);
-      f->obs = kept;
-    };
   test::run(stream, estimator, hooks);
   out.diverged = estimator.status().diverged();
+  out.prior_scale_sigma = priorScaleSigma(SlidingWindowAccess::window(estimator));
   for (const auto& [s, v] : sums) out.v_error[s] = v.first / v.second;
-  std::printf("%s seed %llu hide %.0f s:", lrf_mode.c_str(),
-              static_cast<unsigned long long>(seed), hide_range_features_until);
+  std::printf("%s seed %llu, mean |dv| per second:", lrf_mode.c_str(),
+              static_cast<unsigned long long>(seed));
   for (const auto& [s, e] : out.v_error)
     if (s % 5 == 0) std::printf(" %d:%.2f", s, e);
   std::printf("\n");
@@ -109,37 +116,31 @@ double meanError(const ScaleRun& run, int from, int to) {
 }
 
 TEST(SlidingScaleTest, RangeFeaturesRecoverTheScaleWithin60s) {
-  const ScaleRun run = runScaleTest("range_feature", 1, 70.0);
+  const ScaleRun run = runScaleTest("range_feature", 1, 60.0);
   ASSERT_FALSE(run.diverged);
   const int first = firstBelow(run, 0.1 * run.initial_v_error);
   EXPECT_GE(first, 0);
   EXPECT_LE(first, 60);
   // And it stays near: the mean over 40-60 s is below 15% of the initial error.
   EXPECT_LT(meanError(run, 40, 60), 0.15 * run.initial_v_error);
+  // The prior now holds the scale the range features measured.
+  std::printf("prior scale sigma with range features: %.4f\n", run.prior_scale_sigma);
+  EXPECT_LT(run.prior_scale_sigma, 0.05);
 }
 
-TEST(SlidingScaleTest, WithoutTheLrfTheScaleErrorStays) {
-  const ScaleRun run = runScaleTest("none", 1, 70.0);
+TEST(SlidingScaleTest, WithoutTheLrfTheScaleErrorStaysAndThePriorDoesNotLockIt) {
+  const ScaleRun run = runScaleTest("none", 1, 40.0);
   ASSERT_FALSE(run.diverged);
   // Constant velocity: nothing observes scale; the error stays near its initial 10 m/s.
-  for (const auto& [s, e] : run.v_error)
+  for (const auto& [s, e] : run.v_error) {
     if (s >= 10) {
       EXPECT_GT(e, 0.5 * run.initial_v_error) << "at " << s << " s";
     }
-}
-
-TEST(SlidingScaleTest, MarginalizationPriorDoesNotLockTheWrongScale) {
-  // Range features are hidden for the first 30 s: by then every state of the window has
-  // been marginalized into the prior several times over, at the wrong scale. Once range
-  // features act, the velocity error must still fall below 10% within 60 s: the prior
-  // carries no false scale information (DM-VIO's failure mode).
-  const ScaleRun run = runScaleTest("range_feature", 1, 100.0, 30.0);
-  ASSERT_FALSE(run.diverged);
-  EXPECT_GT(meanError(run, 20, 30), 0.5 * run.initial_v_error);
-  const int first = firstBelow(run, 0.1 * run.initial_v_error);
-  EXPECT_GE(first, 30);
-  EXPECT_LE(first, 90);
-  EXPECT_LT(meanError(run, 70, 90), 0.15 * run.initial_v_error);
+  }
+  // After 40 s of visual-inertial data marginalized at the wrong scale, the prior still
+  // leaves scale free: no more than the initial prior's 20% (σ_v 10 m/s at 50 m/s) said.
+  std::printf("prior scale sigma without the LRF: %.4f\n", run.prior_scale_sigma);
+  EXPECT_GT(run.prior_scale_sigma, 0.1);
 }
 
 }  // namespace

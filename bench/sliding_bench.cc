@@ -1,0 +1,90 @@
+// ms per keyframe of the sliding-window smoother (solve + marginalization + covariance) on
+// a feature-level flight 400 m over flat ground, for K = 10 and the EKF's budget of 15
+// features and a larger one of 50. Each benchmark runs the whole 20 s flight; the counters
+// are means over the keyframes after the first 5 s (the window full).
+#include <benchmark/benchmark.h>
+
+#include <string>
+#include <vector>
+
+#include "backend_sliding/sliding_window_estimator.h"
+#include "sim/simulation.h"
+
+namespace {
+
+using namespace sirvio;
+
+sim::SimOptions flight() {
+  sim::SimOptions o;
+  o.mode = "features";
+  o.duration = 20.0;
+  o.terrain.type = "flat";
+  o.trajectory.type = "horizontal";
+  o.trajectory.start_altitude = 400.0;
+  o.trajectory.start_xy = Eigen::Vector2d(-200.0, 100.0);
+  o.trajectory.velocity = Eigen::Vector3d(20.0, 6.0, -2.0);
+  o.trajectory.duration = 21.0;
+  o.features.num_features = 120;
+  return o;
+}
+
+double valueOf(const FrameDiagnostics& d, const std::string& name) {
+  for (const auto& [n, v] : d)
+    if (n == name) return v;
+  return 0.0;
+}
+
+void BM_SlidingKeyframe(benchmark::State& state) {
+  SensorOptions sensors;
+  SlidingOptions options;
+  options.window_size = static_cast<int>(state.range(0));
+  options.max_features = static_cast<int>(state.range(1));
+  options.linear_solver = state.range(2) ? "sparse_schur" : "sparse_normal_cholesky";
+  double solve = 0, marg = 0, cov = 0;
+  int keyframes = 0;
+  for (auto _ : state) {
+    SlidingWindowEstimator estimator(options, sensors);
+    sim::SimulationStream stream(flight(), sensors, 7);
+    sim::SimEvent e;
+    bool initialized = false;
+    while (stream.next(&e)) {
+      if (e.kind == sim::SimEvent::Kind::kImu) {
+        if (!initialized) {
+          Matrix15 P = Matrix15::Identity() * 1e-2;
+          estimator.initialize(InitialState(e.truth, P));
+          initialized = true;
+        }
+        estimator.addImu(e.imu);
+      } else if (e.kind == sim::SimEvent::Kind::kTracks) {
+        estimator.addFrame(e.tracks);
+        const FrameDiagnostics d = estimator.lastFrameDiagnostics();
+        if (e.tracks.t < 5.0 || valueOf(d, "keyframe") == 0.0) continue;
+        solve += valueOf(d, "solve_ms");
+        marg += valueOf(d, "marginalization_ms");
+        cov += valueOf(d, "covariance_ms");
+        ++keyframes;
+      }
+    }
+    if (estimator.status().diverged()) state.SkipWithError(estimator.status().reason.c_str());
+  }
+  state.counters["keyframes"] = keyframes;
+  state.counters["solve_ms"] = solve / keyframes;
+  state.counters["marg_ms"] = marg / keyframes;
+  state.counters["cov_ms"] = cov / keyframes;
+  state.counters["ms_per_keyframe"] = (solve + marg + cov) / keyframes;
+}
+
+// Args: window K, max features, linear solver (0 sparse normal Cholesky, 1 sparse Schur).
+BENCHMARK(BM_SlidingKeyframe)
+    ->Args({10, 15, 0})
+    ->Args({10, 15, 1})
+    ->Args({15, 15, 0})
+    ->Args({10, 50, 0})
+    ->Args({10, 50, 1})
+    ->Args({15, 50, 0})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,1 @@
+sirvio_add_benchmark(sliding_bench DEPS sirvio_backend_sliding sirvio_sim)
