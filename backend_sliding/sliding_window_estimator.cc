@@ -221,7 +221,7 @@ class SlidingWindowEstimator::Impl {
     return fx * parallax / common >= options_.keyframe_parallax_px;
   }
 
-  double planeHeightForDepth(const WindowFrame& anchor) const {
+  double planeHeightForDepth() const {
     const std::string mode = options_.depthInit();
     if (mode == "lrf_plane") {
       // The LRF hit point of the newest window state with a reading: X = T_WC·(o + r d).
@@ -239,7 +239,7 @@ class SlidingWindowEstimator::Impl {
                                             const Eigen::Vector2d& uv) const {
     if (options_.depthInit() == "constant") return options_.constant_inverse_depth;
     const Eigen::Isometry3d T_WC = isometryFromPoseBlock(anchor.pose) * sensors_.camera.T_IC;
-    return inverseDepthToHorizontalPlane(T_WC, uv, planeHeightForDepth(anchor));
+    return inverseDepthToHorizontalPlane(T_WC, uv, planeHeightForDepth());
   }
 
   void addRangeFeatures(const FrameTracks& mature, uint64_t frame_index);
@@ -453,13 +453,10 @@ void SlidingWindowEstimator::Impl::addOrdinaryFeatures(const FrameTracks& mature
 
 bool SlidingWindowEstimator::Impl::solveAndRecover(double t) {
   // Re-preintegrate the links whose start biases moved past the thresholds.
+  // In place: every cost function is built afresh below, none holds a stale copy.
   for (auto& [i, pre] : links_) {
     const NavState s = window_.frames.at(i).navState();
-    auto copy = std::make_shared<ImuPreintegration>(*pre);
-    if (copy->repropagateIfNeeded(s.b_g, s.b_a)) {
-      pre = copy;
-      ++repropagations_;
-    }
+    if (pre->repropagateIfNeeded(s.b_g, s.b_a)) ++repropagations_;
   }
   FactorCounts counts;
   factors_ = builder_.build(window_, links_, &counts);

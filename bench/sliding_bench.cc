@@ -1,8 +1,12 @@
 // ms per keyframe of the sliding-window smoother (solve + marginalization + covariance) on
 // a feature-level flight 400 m over flat ground, for K = 10 and the EKF's budget of 15
 // features and a larger one of 50. Each benchmark runs the whole 20 s flight; the counters
-// are means over the keyframes after the first 5 s (the window full).
+// are means over the keyframes after the first 5 s (the window full): the estimator's own
+// wall-clock figures (solve, marginalization, covariance) and the CPU time of the whole
+// addFrame call on a keyframe.
 #include <benchmark/benchmark.h>
+
+#include <time.h>
 
 #include <string>
 #include <vector>
@@ -28,6 +32,13 @@ sim::SimOptions flight() {
   return o;
 }
 
+// CPU time of this thread: the machine is shared, so wall-clock ms overstate the cost.
+double threadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
 double valueOf(const FrameDiagnostics& d, const std::string& name) {
   for (const auto& [n, v] : d)
     if (n == name) return v;
@@ -40,7 +51,7 @@ void BM_SlidingKeyframe(benchmark::State& state) {
   options.window_size = static_cast<int>(state.range(0));
   options.max_features = static_cast<int>(state.range(1));
   options.linear_solver = state.range(2) ? "sparse_schur" : "sparse_normal_cholesky";
-  double solve = 0, marg = 0, cov = 0;
+  double solve = 0, marg = 0, cov = 0, cpu = 0;
   int keyframes = 0;
   for (auto _ : state) {
     SlidingWindowEstimator estimator(options, sensors);
@@ -56,9 +67,12 @@ void BM_SlidingKeyframe(benchmark::State& state) {
         }
         estimator.addImu(e.imu);
       } else if (e.kind == sim::SimEvent::Kind::kTracks) {
+        const double cpu0 = threadCpuMs();
         estimator.addFrame(e.tracks);
+        const double cpu_ms = threadCpuMs() - cpu0;
         const FrameDiagnostics d = estimator.lastFrameDiagnostics();
         if (e.tracks.t < 5.0 || valueOf(d, "keyframe") == 0.0) continue;
+        cpu += cpu_ms;
         solve += valueOf(d, "solve_ms");
         marg += valueOf(d, "marginalization_ms");
         cov += valueOf(d, "covariance_ms");
@@ -72,6 +86,7 @@ void BM_SlidingKeyframe(benchmark::State& state) {
   state.counters["marg_ms"] = marg / keyframes;
   state.counters["cov_ms"] = cov / keyframes;
   state.counters["ms_per_keyframe"] = (solve + marg + cov) / keyframes;
+  state.counters["cpu_ms_per_keyframe"] = cpu / keyframes;
 }
 
 // Args: window K, max features, linear solver (0 sparse normal Cholesky, 1 sparse Schur).

@@ -116,7 +116,7 @@ void shiftLinearizationPoint(WindowState& s) {
 
 TEST(Marginalization, FixedLagNewestStateMatchesTheFullBatch) {
   SensorOptions sensors;
-  SlidingOptions options;
+  SlidingOptions options = test::testOptions();
   options.window_size = 100;  // nothing leaves while the window is recorded
   options.keyframe_max_interval = 0.2;
   SlidingWindowEstimator estimator(options, sensors);

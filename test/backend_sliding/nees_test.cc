@@ -22,7 +22,7 @@ struct NeesSamples {
 
 TEST(SlidingNees, VelocityNeesOver20RunsIsConsistent) {
   SensorOptions sensors;
-  SlidingOptions options;
+  SlidingOptions options = test::testOptions();
   const int runs = 20;
   // NEES with the covariance as estimated, and scaled by 1/10 and 10 (a broken covariance).
   std::map<double, NeesSamples> samples;

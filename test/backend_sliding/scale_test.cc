@@ -20,7 +20,8 @@ namespace {
 
 struct ScaleRun {
   double prior_scale_sigma = 0.0;  // σ of a relative scale change under the final prior
-  std::map<int, double> v_error;  // |δv| averaged over each whole second, m/s
+  std::map<int, double> v_error;   // |δv| averaged over each whole second, m/s
+  std::map<int, double> vx_error;  // |δv_x| (along the flight, the paper's metric), m/s
   double initial_v_error = 0.0;
   bool diverged = false;
 };
@@ -55,7 +56,7 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
   config.read("sensors", sensors);
   sim_options.mode = "features";
   sim_options.duration = duration;
-  SlidingOptions options;
+  SlidingOptions options = test::testOptions();
   options.lrf_mode = lrf_mode;
   // At 12 km and 50 m/s the image moves 1.3 px/s: keyframes 2 s apart give the window 27 px
   // of parallax, and the larger feature budget (40) the information to hold the scale
@@ -69,7 +70,7 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
   sim::SimulationStream stream(sim_options, sensors, seed);
 
   ScaleRun out;
-  std::map<int, std::pair<double, int>> sums;
+  std::map<int, std::pair<double, int>> sums, sums_x;
   test::RunHooks hooks;
   Matrix15 P = Matrix15::Zero();
   P.diagonal() << 2400.0 * 2400.0 * Eigen::Vector3d::Ones(), 100.0 * Eigen::Vector3d::Ones(),
@@ -87,14 +88,21 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
     auto& [sum, n] = sums[static_cast<int>(f.t)];
     sum += (est.state.v_WI - truth.v_WI).norm();
     ++n;
+    auto& [sum_x, n_x] = sums_x[static_cast<int>(f.t)];
+    sum_x += std::abs(est.state.v_WI.x() - truth.v_WI.x());
+    ++n_x;
   };
   test::run(stream, estimator, hooks);
   out.diverged = estimator.status().diverged();
   out.prior_scale_sigma = priorScaleSigma(SlidingWindowAccess::window(estimator));
   for (const auto& [s, v] : sums) out.v_error[s] = v.first / v.second;
+  for (const auto& [s, v] : sums_x) out.vx_error[s] = v.first / v.second;
   std::printf("%s seed %llu, mean |dv| per second:", lrf_mode.c_str(),
               static_cast<unsigned long long>(seed));
   for (const auto& [s, e] : out.v_error)
+    if (s % 5 == 0) std::printf(" %d:%.2f", s, e);
+  std::printf("\n  |dv_x|:");
+  for (const auto& [s, e] : out.vx_error)
     if (s % 5 == 0) std::printf(" %d:%.2f", s, e);
   std::printf("\n");
   return out;

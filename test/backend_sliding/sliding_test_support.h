@@ -13,6 +13,14 @@
 // the truth, and the loop that feeds a SimulationStream to an estimator.
 namespace sirvio::test {
 
+// Options for tests: the solver's time budget out of the way, so that results depend on
+// iterations only, never on the machine's load.
+inline SlidingOptions testOptions() {
+  SlidingOptions o;
+  o.max_solver_time = 1e3;
+  return o;
+}
+
 // Level flight over flat ground at z = 0, in features mode, low enough for parallax.
 inline sim::SimOptions lowFlight(double duration, double altitude = 400.0,
                                  const Eigen::Vector3d& velocity = {20.0, 6.0, -2.0}) {

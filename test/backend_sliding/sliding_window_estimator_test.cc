@@ -14,7 +14,7 @@ using test::PriorSigmas;
 TEST(SlidingWindowEstimator, NoiseFreeRunConvergesToTheTruth) {
   SensorOptions sensors;
   for (const std::string mode : {"range_feature", "none", "facet"}) {
-    SlidingOptions options;
+    SlidingOptions options = test::testOptions();
     options.lrf_mode = mode;
     SlidingWindowEstimator estimator(options, sensors);
     sim::SimulationStream stream(test::noiseFree(test::lowFlight(8.0)), sensors, 3);
