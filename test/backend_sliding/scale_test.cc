@@ -1,0 +1,155 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <map>
+
+#include "backend_sliding/sliding_window_estimator.h"
+#include "backend_sliding/estimator_access.h"
+#include "core/config.h"
+#include "test/backend_sliding/sliding_test_support.h"
+
+// The paper's scale-observability test (config/scale_test.yaml): level flight at 12000 m and
+// 50 m/s over flat ground, constant velocity, so that the IMU sees only gravity and scale is
+// unobservable from camera and IMU alone. The prior starts with a 20% scale error: altitude
+// and velocity 1.2× the truth.
+namespace sirvio {
+namespace {
+
+struct ScaleRun {
+  double prior_scale_sigma = 0.0;  // σ of a relative scale change under the final prior
+  std::map<int, double> v_error;   // |δv| averaged over each whole second, m/s
+  std::map<int, double> vx_error;  // |δv_x| (along the flight, the paper's metric), m/s
+  double initial_v_error = 0.0;
+  bool diverged = false;
+};
+
+// The information the window's marginalization prior holds on scale: along the tangent
+// direction of a relative scale change ε of the window (δp_i = ε (p_i − p_0), δv_i = ε v_i,
+// nothing else), σ_ε = 1 / ‖J d‖. A prior that had locked in the wrong scale (DM-VIO) would
+// show a small σ_ε without any range information.
+double priorScaleSigma(const WindowState& w) {
+  if (!w.prior) return INFINITY;
+  const MarginalizationPrior& prior = *w.prior->prior;
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(prior.tangentSize());
+  const Eigen::Vector3d p0 = w.frames.begin()->second.navState().p_WI;
+  int offset = 0;
+  for (size_t k = 0; k < w.prior->blocks.size(); ++k) {
+    const BlockRef& b = w.prior->blocks[k];
+    if (b.kind == BlockRef::Kind::kPose)
+      d.segment<3>(offset) = w.frames.at(b.id).navState().p_WI - p0;
+    else if (b.kind == BlockRef::Kind::kSpeedBias)
+      d.segment<3>(offset) = w.frames.at(b.id).navState().v_WI;
+    offset += b.priorBlock().tangentSize();
+  }
+  return 1.0 / (prior.jacobian() * d).norm();
+}
+
+ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duration) {
+  const ConfigFile config =
+      ConfigFile::load(std::string(SIRVIO_SOURCE_DIR) + "/config/scale_test.yaml");
+  sim::SimOptions sim_options;
+  SensorOptions sensors;
+  config.read("sim", sim_options);
+  config.read("sensors", sensors);
+  sim_options.mode = "features";
+  sim_options.duration = duration;
+  SlidingOptions options = test::testOptions();
+  options.lrf_mode = lrf_mode;
+  // At 12 km and 50 m/s the image moves 1.3 px/s: keyframes 2 s apart give the window 27 px
+  // of parallax, and the larger feature budget (40) the information to hold the scale
+  // against the attitude-driven velocity drift (docs/sliding_window.md, "Limits").
+  options.keyframe_max_interval = 2.0;
+  options.max_features = 40;
+  // A seed no test uses can be tried without editing: SLIDING_SCALE_SEED=2.
+  if (const char* seed_env = std::getenv("SLIDING_SCALE_SEED"))
+    seed = std::strtoull(seed_env, nullptr, 10);
+  SlidingWindowEstimator estimator(options, sensors);
+  sim::SimulationStream stream(sim_options, sensors, seed);
+
+  ScaleRun out;
+  std::map<int, std::pair<double, int>> sums, sums_x;
+  test::RunHooks hooks;
+  Matrix15 P = Matrix15::Zero();
+  P.diagonal() << 2400.0 * 2400.0 * Eigen::Vector3d::Ones(), 100.0 * Eigen::Vector3d::Ones(),
+      1e-4 * Eigen::Vector3d::Ones(), 1e-6 * Eigen::Vector3d::Ones(),
+      1e-4 * Eigen::Vector3d::Ones();
+  hooks.prior_covariance = P;
+  hooks.make_prior = [&](const NavState& truth) {
+    NavState s = truth;
+    s.p_WI.z() *= 1.2;  // flat ground at z = 0: 20% altitude error
+    s.v_WI *= 1.2;
+    out.initial_v_error = (s.v_WI - truth.v_WI).norm();
+    return s;
+  };
+  hooks.on_frame = [&](const StateEstimate& est, const NavState& truth, const FrameTracks& f) {
+    auto& [sum, n] = sums[static_cast<int>(f.t)];
+    sum += (est.state.v_WI - truth.v_WI).norm();
+    ++n;
+    auto& [sum_x, n_x] = sums_x[static_cast<int>(f.t)];
+    sum_x += std::abs(est.state.v_WI.x() - truth.v_WI.x());
+    ++n_x;
+  };
+  test::run(stream, estimator, hooks);
+  out.diverged = estimator.status().diverged();
+  out.prior_scale_sigma = priorScaleSigma(SlidingWindowAccess::window(estimator));
+  for (const auto& [s, v] : sums) out.v_error[s] = v.first / v.second;
+  for (const auto& [s, v] : sums_x) out.vx_error[s] = v.first / v.second;
+  std::printf("%s seed %llu, mean |dv| per second:", lrf_mode.c_str(),
+              static_cast<unsigned long long>(seed));
+  for (const auto& [s, e] : out.v_error)
+    if (s % 5 == 0) std::printf(" %d:%.2f", s, e);
+  std::printf("\n  |dv_x|:");
+  for (const auto& [s, e] : out.vx_error)
+    if (s % 5 == 0) std::printf(" %d:%.2f", s, e);
+  std::printf("\n");
+  return out;
+}
+
+// The first whole second whose mean velocity error is below `bound` (-1: none).
+int firstBelow(const ScaleRun& run, double bound) {
+  for (const auto& [s, e] : run.v_error)
+    if (e < bound) return s;
+  return -1;
+}
+
+double meanError(const ScaleRun& run, int from, int to) {
+  double sum = 0.0;
+  int n = 0;
+  for (const auto& [s, e] : run.v_error)
+    if (s >= from && s < to) sum += e, ++n;
+  return n > 0 ? sum / n : NAN;
+}
+
+TEST(SlidingScaleTest, RangeFeaturesRecoverTheScaleWithin60s) {
+  const ScaleRun run = runScaleTest("range_feature", 1, 60.0);
+  ASSERT_FALSE(run.diverged);
+  const int first = firstBelow(run, 0.1 * run.initial_v_error);
+  EXPECT_GE(first, 0);
+  EXPECT_LE(first, 60);
+  // And it stays near: the mean over 40-60 s is below 15% of the initial error.
+  EXPECT_LT(meanError(run, 40, 60), 0.15 * run.initial_v_error);
+  // The prior now holds the scale the range features measured.
+  std::printf("prior scale sigma with range features: %.4f\n", run.prior_scale_sigma);
+  EXPECT_LT(run.prior_scale_sigma, 0.05);
+}
+
+TEST(SlidingScaleTest, WithoutTheLrfTheScaleErrorStaysAndThePriorDoesNotLockIt) {
+  const ScaleRun run = runScaleTest("none", 1, 40.0);
+  ASSERT_FALSE(run.diverged);
+  // Constant velocity: nothing observes scale; the error stays near its initial 10 m/s.
+  for (const auto& [s, e] : run.v_error) {
+    if (s >= 10) {
+      EXPECT_GT(e, 0.5 * run.initial_v_error) << "at " << s << " s";
+    }
+  }
+  // After 40 s of visual-inertial data marginalized at the wrong scale, the prior still
+  // leaves scale free: no more than the initial prior's 20% (σ_v 10 m/s at 50 m/s) said.
+  std::printf("prior scale sigma without the LRF: %.4f\n", run.prior_scale_sigma);
+  EXPECT_GT(run.prior_scale_sigma, 0.1);
+}
+
+}  // namespace
+}  // namespace sirvio
