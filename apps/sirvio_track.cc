@@ -25,10 +25,12 @@
 #include "core/config.h"
 #include "core/csv.h"
 #include "core/dataset.h"
+#include "core/ground_truth.h"
+#include "core/measurement_source.h"
 #include "core/error.h"
 #include "core/tracks_io.h"
 #include "frontend/feature_tracker.h"
-#include "frontend/frame_inputs.h"
+#include "frontend/frame_stream.h"
 #include "sim/simulation.h"
 #include "sim/terrain_factory.h"
 #include "sim/terrain_renderer.h"
@@ -82,23 +84,6 @@ void draw(const cv::Mat& grey, const sirvio::FrameTracks& frame,
   if (!cv::imwrite(path, img)) throw sirvio::Error(path, 0, "cannot write image");
 }
 
-// The ground-truth pose of the IMU at t, interpolated between the dataset's samples.
-Eigen::Isometry3d truePose(const std::vector<sirvio::NavState>& truth, double t,
-                           const std::string& dataset) {
-  const auto later = std::lower_bound(truth.begin(), truth.end(), t,
-                                      [](const sirvio::NavState& s, double t) { return s.t < t; });
-  if (truth.empty() || later == truth.end() || (later == truth.begin() && later->t > t + 1e-9))
-    throw sirvio::Error(dataset, 0,
-                        "no ground truth around image time " + std::to_string(t) + " s");
-  const sirvio::NavState& b = *later;
-  const sirvio::NavState& a = later == truth.begin() ? b : *std::prev(later);
-  const double s = b.t > a.t ? (t - a.t) / (b.t - a.t) : 0.0;
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = a.q_WI.slerp(s, b.q_WI).toRotationMatrix();
-  T.translation() = (1.0 - s) * a.p_WI + s * b.p_WI;
-  return T;
-}
-
 int run() {
   if (FLAGS_dataset.empty() || FLAGS_out.empty())
     throw sirvio::Error("--dataset and --out are required");
@@ -112,8 +97,12 @@ int run() {
     config.read("frontend", options);
   }
   options.validate(FLAGS_config.empty() ? "defaults" : FLAGS_config);
-  sirvio::DatasetReader reader(FLAGS_dataset, sensor_defaults);
+  sirvio::DatasetSource source(FLAGS_dataset, sensor_defaults);
+  const sirvio::DatasetReader& reader = source.reader();
   const sirvio::SensorOptions& sensors = reader.sensors();
+  if (source.yieldsTracks())
+    throw sirvio::Error(FLAGS_dataset, 0, "holds FrameTracks (tracks0/), no images to track");
+  const sirvio::GroundTruth ground_truth(reader.groundTruth(), FLAGS_dataset);
 
   const fs::path out(FLAGS_out);
   if (fs::exists(out) && !FLAGS_overwrite)
@@ -145,15 +134,16 @@ int run() {
   }
 
   sirvio::FeatureTracker tracker(options, sensors);
-  sirvio::FrameInputs inputs(sensors, FLAGS_range_tolerance);
+  sirvio::FrameStream stream(source, sensors, FLAGS_range_tolerance);
   sirvio::FrameTracksWriter writer((out / "tracks.csv").string(), FLAGS_overwrite);
   std::map<uint64_t, Trail> trails;
   const size_t total = reader.imageCount();
   size_t frames = 0, observations = 0, frames_with_range = 0;
 
-  auto process = [&](const sirvio::ImageFrame& image) {
-    const auto range = inputs.rangeAt(image.t);
-    auto rotation = inputs.rotationSincePrevious(image.t);
+  auto process = [&](const sirvio::StreamFrame& frame) {
+    const sirvio::ImageFrame& image = frame.image;
+    const auto& range = frame.range;
+    auto rotation = frame.R_prev_curr;
     if (!FLAGS_use_gyro) rotation.reset();
     const sirvio::FrameTracks tracks = tracker.track(image, range, rotation);
     writer.write(tracks);
@@ -163,7 +153,7 @@ int run() {
     const auto& pixels = tracker.lastPixels();
     if (truth) {
       const Eigen::Isometry3d T_WC =
-          truePose(reader.groundTruth(), image.t, FLAGS_dataset) * sensors.camera.T_IC;
+          ground_truth.pose(image.t) * sensors.camera.T_IC;
       for (const auto& e : truth->observe(tracks, pixels, T_WC))
         errors_csv << sirvio::toNanoseconds(e.t) << ',' << e.track_id << ',' << e.track_length
                    << ',' << sirvio::csv::formatDouble(e.pixels) << '\n';
@@ -188,31 +178,9 @@ int run() {
                    frames, total, image.t, tracks.obs.size(), tracker.rangeFeatures().size());
   };
 
-  // An image waits until every stream has passed its time plus the tolerance, so that its
-  // LRF reading (which may come just after it) and the gyro up to it are in.
-  std::optional<sirvio::ImageFrame> pending;
-  sirvio::DatasetEvent e;
-  while (reader.next(&e)) {
-    double t = 0.0;
-    switch (e.kind) {
-      case sirvio::DatasetEvent::Kind::kImu: t = e.imu.t; break;
-      case sirvio::DatasetEvent::Kind::kRange: t = e.range.t; break;
-      case sirvio::DatasetEvent::Kind::kImage: t = e.image.t; break;
-    }
-    if (pending && t > pending->t + FLAGS_range_tolerance) {
-      process(*pending);
-      pending.reset();
-    }
-    switch (e.kind) {
-      case sirvio::DatasetEvent::Kind::kImu: inputs.addImu(e.imu); break;
-      case sirvio::DatasetEvent::Kind::kRange: inputs.addRange(e.range); break;
-      case sirvio::DatasetEvent::Kind::kImage:
-        if (pending) process(*pending);
-        pending = std::move(e.image);
-        break;
-    }
-  }
-  if (pending) process(*pending);
+  sirvio::StreamEvent e;
+  while (stream.next(&e))
+    if (e.kind == sirvio::StreamEvent::Kind::kFrame) process(e.frame);
   writer.close();
   std::fprintf(stderr, "\n");
   sirvio::writeScoreSeries((out / "scores.csv").string(), tracker.scores(), FLAGS_overwrite);
