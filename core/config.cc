@@ -253,6 +253,61 @@ ConfigFile ConfigFile::load(const std::string& path) {
   }
 }
 
+void ConfigFile::set(const std::string& assignment) {
+  const auto fail = [&](const std::string& why) {
+    throw Error("--set " + assignment + ": " + why);
+  };
+  const size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) fail("expected section.key=value");
+  const std::string dotted = assignment.substr(0, eq);
+  std::vector<std::string> path;
+  for (size_t from = 0;;) {
+    const size_t dot = dotted.find('.', from);
+    path.push_back(dotted.substr(from, dot == std::string::npos ? dot : dot - from));
+    if (path.back().empty()) fail("empty key in '" + dotted + "'");
+    if (dot == std::string::npos) break;
+    from = dot + 1;
+  }
+  if (path.size() < 2) fail("expected section.key=value, got no key after '" + path[0] + "'");
+  const auto& known = knownSections();
+  if (std::find(known.begin(), known.end(), path[0]) == known.end()) {
+    std::string names;
+    for (const auto& k : known) names += (names.empty() ? "" : ", ") + k;
+    fail("unknown section '" + path[0] + "' (known: " + names + ")");
+  }
+  YAML::Node value;
+  try {
+    value = YAML::Load(assignment.substr(eq + 1));
+  } catch (const YAML::ParserException& e) {
+    fail("the value is not valid YAML: " + e.msg);
+  }
+  if (!value || value.IsNull()) fail("no value");
+  // Walk down, creating maps that the file does not have; Node::reset rebinds (operator=
+  // would overwrite the node it refers to).
+  YAML::Node node;
+  node.reset(root_);
+  for (size_t i = 0; i + 1 < path.size(); ++i) {
+    YAML::Node child = node[path[i]];
+    if (!child || child.IsNull()) {
+      node[path[i]] = YAML::Node(YAML::NodeType::Map);
+    } else if (!child.IsMap()) {
+      fail("'" + path[i] + "' is not a map of settings");
+    }
+    YAML::Node next = node[path[i]];
+    node.reset(next);
+  }
+  node[path.back()] = value;
+  overrides_.emplace_back(dotted, assignment);
+}
+
+void ConfigFile::rethrowForOverride(const Error& e) const {
+  for (const auto& [key, assignment] : overrides_) {
+    const std::string& r = e.reason();
+    if (r.rfind(key + ":", 0) == 0 || r.find("'" + key + "'") != std::string::npos)
+      throw Error("--set " + assignment + ": " + r);
+  }
+}
+
 ConfigFile ConfigFile::fromString(const std::string& yaml, const std::string& name) {
   try {
     return ConfigFile(YAML::Load(yaml), name);

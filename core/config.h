@@ -151,24 +151,40 @@ class ConfigFile {
   static const std::vector<std::string>& knownSections();
 
   // Reads the named section into options (defaults stay where the section is silent).
+  // An error in a value given by set() names the --set assignment instead of a file line.
   template <class Options>
   void read(const char* section, Options& options) const {
     YAML::Node child = root_[section];
     if (!child) return;
     if (!child.IsMap())
       throw Error(file_, child.Mark().line + 1, std::string(section) + ": expected a map");
-    ConfigReader reader(child, file_, section);
-    options.visit(reader);
-    reader.rejectUnknownKeys();
+    try {
+      ConfigReader reader(child, file_, section);
+      options.visit(reader);
+      reader.rejectUnknownKeys();
+    } catch (const Error& e) {
+      rethrowForOverride(e);
+      throw;
+    }
   }
+
+  // Overrides one key, "section.key[.key...]=value" (the command line's --set): the value is
+  // parsed as YAML (a number, a string, true/false, or a list such as [1, 2, 3]) and replaces
+  // or adds the key; read() then checks it exactly as it checks the file's values (type,
+  // range, unknown key). Error for a malformed assignment, an unknown section, or a path
+  // through a key that is not a map.
+  void set(const std::string& assignment);
 
   const std::string& file() const { return file_; }
   const YAML::Node& root() const { return root_; }
 
  private:
   ConfigFile(YAML::Node root, std::string file);
+  void rethrowForOverride(const Error& e) const;
+
   YAML::Node root_;
   std::string file_;
+  std::vector<std::pair<std::string, std::string>> overrides_;  // dotted key, assignment
 };
 
 // Options as commented YAML under a section heading.

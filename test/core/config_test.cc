@@ -209,5 +209,59 @@ TEST(Config, MissingFileAndSyntaxError) {
   expectConfigError(dir, "sensors:\n  imu: [1, 2\n", {"bad.yaml:", "YAML syntax error"});
 }
 
+// --set overrides a key of the file (or adds one) and is checked exactly like the file.
+TEST(Config, SetOverridesAndAddsKeys) {
+  ConfigFile file = ConfigFile::fromString("sensors:\n  imu:\n    rate_hz: 400\n", "a.yaml");
+  file.set("sensors.imu.rate_hz=250");
+  file.set("sensors.lrf.sigma=0.5");
+  file.set("sensors.gravity_W=[0, 0, -3.7]");
+  SensorOptions s;
+  file.read("sensors", s);
+  EXPECT_EQ(s.imu.rate_hz, 250.0);
+  EXPECT_EQ(s.lrf.sigma, 0.5);
+  EXPECT_EQ(s.gravity_W, Eigen::Vector3d(0, 0, -3.7));
+  EXPECT_EQ(s.camera.rate_hz, SensorOptions().camera.rate_hz);  // untouched keys keep theirs
+
+  ConfigFile empty = ConfigFile::fromString("", "none");
+  empty.set("sensors.camera.width=320");
+  SensorOptions t;
+  empty.read("sensors", t);
+  EXPECT_EQ(t.camera.width, 320);
+}
+
+TEST(Config, SetRejectsLikeTheFile) {
+  const auto reads = [](const std::string& assignment) {
+    ConfigFile file = ConfigFile::fromString("sensors:\n  imu:\n    rate_hz: 400\n", "a.yaml");
+    file.set(assignment);
+    SensorOptions s;
+    file.read("sensors", s);
+  };
+  EXPECT_TRUE(test::throwsError([&] { reads("sensors.imu.rate_hz=abc"); },
+                                {"--set sensors.imu.rate_hz=abc", "expected a number"}));
+  EXPECT_TRUE(test::throwsError([&] { reads("sensors.lrf.sigma=0"); },
+                                {"--set sensors.lrf.sigma=0", "must be > 0"}));
+  EXPECT_TRUE(test::throwsError([&] { reads("sensors.camera.widht=3"); },
+                                {"--set sensors.camera.widht=3", "unknown key", "width"}));
+  EXPECT_TRUE(test::throwsError([&] { reads("sensors.gravity_W=[1, 2]"); },
+                                {"--set sensors.gravity_W", "expected 3 numbers, got 2"}));
+  ConfigFile file = ConfigFile::fromString("sensors:\n  imu:\n    rate_hz: 400\n", "a.yaml");
+  EXPECT_TRUE(test::throwsError([&] { file.set("sensors.imu.rate_hz"); }, {"section.key=value"}));
+  EXPECT_TRUE(test::throwsError([&] { file.set("sensor.imu.rate_hz=3"); },
+                                {"unknown section 'sensor'", "sensors"}));
+  EXPECT_TRUE(test::throwsError([&] { file.set("sensors=3"); }, {"no key"}));
+  EXPECT_TRUE(test::throwsError([&] { file.set("sensors.imu.rate_hz.x=3"); },
+                                {"'rate_hz' is not a map"}));
+  EXPECT_TRUE(test::throwsError([&] { file.set("sensors..x=3"); }, {"empty key"}));
+  // The file's own errors still name the file and line.
+  ConfigFile bad = ConfigFile::fromString("sensors:\n  imu:\n    rate_hz: -1\n", "b.yaml");
+  bad.set("sensors.lrf.sigma=0.5");
+  EXPECT_TRUE(test::throwsError(
+      [&] {
+        SensorOptions s;
+        bad.read("sensors", s);
+      },
+      {"b.yaml:3", "sensors.imu.rate_hz"}));
+}
+
 }  // namespace
 }  // namespace sirvio
