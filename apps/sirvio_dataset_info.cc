@@ -41,9 +41,11 @@ struct StreamStats {
   }
 };
 
+std::vector<std::string> config_sets;
+
 int run(const std::string& root) {
   sirvio::SensorOptions defaults;
-  if (!FLAGS_config.empty()) sirvio::ConfigFile::load(FLAGS_config).read("sensors", defaults);
+  sirvio::apps::loadConfig(FLAGS_config, config_sets).read("sensors", defaults);
   sirvio::DatasetReader reader(root, defaults);
 
   StreamStats imu, images, ranges, ground_truth;
@@ -94,12 +96,18 @@ int run(const std::string& root) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  gflags::SetUsageMessage("sirvio_dataset_info [--config FILE] [--check_images=false] DATASET");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: %s\n", gflags::ProgramUsage());
+  sirvio::apps::FlagSpellings flags(argc, argv);
+  const char* synopsis =
+      "sirvio_dataset_info [--config FILE] [--check_images=false] [--set s.k=v ...] DATASET";
+  const int stop = sirvio::apps::parseCommandLine(
+      flags, "sirvio_dataset_info", synopsis,
+      "sirvio_dataset_info --config config/mahd.yaml build/demo/descent", __FILE__, true);
+  if (stop >= 0) return stop;
+  if (*flags.argc() != 2) {
+    std::fprintf(stderr, "usage: %s\n", synopsis);
     return 2;
   }
-  const std::string dataset = argv[1];
+  config_sets = flags.sets();
+  const std::string dataset = (*flags.argv())[1];
   return sirvio::apps::runReportingErrors("sirvio_dataset_info", [&] { return run(dataset); });
 }

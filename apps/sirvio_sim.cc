@@ -28,6 +28,7 @@ DEFINE_bool(print_config, false, "print the effective sensors and sim sections a
 namespace {
 
 bool progress_shown = false;  // a progress line is open on stderr
+std::vector<std::string> config_sets;
 
 int run() {
   using namespace sirvio;
@@ -35,7 +36,7 @@ int run() {
   if (!FLAGS_out.empty() && std::filesystem::exists(FLAGS_out) && !FLAGS_overwrite)
     throw Error(FLAGS_out, 0, "output folder exists; pass --overwrite to replace it");
 
-  const ConfigFile config = ConfigFile::load(FLAGS_config);
+  const ConfigFile config = apps::loadConfig(FLAGS_config, config_sets);
   SensorOptions sensors;
   config.read("sensors", sensors);
   sensors.validate(config.file());
@@ -89,11 +90,16 @@ int run() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  gflags::SetUsageMessage(
-      "sirvio_sim --config config/mahd.yaml --seed 7 --out DIR [--mode images|features] "
-      "[--overwrite] [--threads N] [--duration S]");
   sirvio::apps::FlagSpellings flags(argc, argv);
-  gflags::ParseCommandLineFlags(flags.argc(), flags.argv(), true);
+  const int stop = sirvio::apps::parseCommandLine(
+      flags, "sirvio_sim",
+      "sirvio_sim --config FILE --seed S --out DIR [--mode images|features] [--overwrite] "
+      "[--threads N] [--duration S] [--print_config] [--set section.key=value ...]",
+      "sirvio_sim --config config/canyon_descent.yaml --seed 7 --out /tmp/descent --threads 2 "
+      "--set sim.duration=20",
+      __FILE__);
+  if (stop >= 0) return stop;
+  config_sets = flags.sets();
   return sirvio::apps::runReportingErrors("sirvio_sim", run, [] {
     if (progress_shown) std::cerr << "\n";
   });

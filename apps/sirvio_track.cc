@@ -84,6 +84,8 @@ void draw(const cv::Mat& grey, const sirvio::FrameTracks& frame,
   if (!cv::imwrite(path, img)) throw sirvio::Error(path, 0, "cannot write image");
 }
 
+std::vector<std::string> config_sets;
+
 int run() {
   if (FLAGS_dataset.empty() || FLAGS_out.empty())
     throw sirvio::Error("--dataset and --out are required");
@@ -91,8 +93,8 @@ int run() {
 
   sirvio::SensorOptions sensor_defaults;
   sirvio::FrontendOptions options;
-  if (!FLAGS_config.empty()) {
-    const auto config = sirvio::ConfigFile::load(FLAGS_config);
+  {
+    const auto config = sirvio::apps::loadConfig(FLAGS_config, config_sets);
     config.read("sensors", sensor_defaults);
     config.read("frontend", options);
   }
@@ -208,13 +210,14 @@ int run() {
 
 int main(int argc, char** argv) {
   sirvio::apps::FlagSpellings flags(argc, argv);
-  gflags::SetUsageMessage(
+  const int stop = sirvio::apps::parseCommandLine(
+      flags, "sirvio_track",
       "sirvio_track --dataset DIR --out DIR [--config FILE] [--overwrite] [--draw_every K] "
-      "[--truth_config SIM_CONFIG]");
-  gflags::ParseCommandLineFlags(flags.argc(), flags.argv(), true);
-  if (*flags.argc() != 1) {
-    std::fprintf(stderr, "usage: %s\n", gflags::ProgramUsage());
-    return 2;
-  }
+      "[--truth_config SIM_CONFIG] [--set section.key=value ...]",
+      "sirvio_track --dataset build/demo/descent --out /tmp/tracks --config config/mahd.yaml "
+      "--truth_config config/canyon_descent.yaml --draw_every 100",
+      __FILE__);
+  if (stop >= 0) return stop;
+  config_sets = flags.sets();
   return sirvio::apps::runReportingErrors("sirvio_track", run);
 }
