@@ -1,0 +1,1 @@
+sirvio_add_module(eval DEPS sirvio_backend_ekf sirvio_backend_sliding sirvio_frontend sirvio_sim sirvio_core)

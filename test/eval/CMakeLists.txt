@@ -1,0 +1,1 @@
+sirvio_add_module_tests(eval DEPS sirvio_eval)
