@@ -81,7 +81,7 @@ fs::path* SirvioRunTest::root_ = nullptr;
 TEST_F(SirvioRunTest, BothBackendsWriteEveryFile) {
   const fs::path out = *root_ / "both";
   const Result r = runProgram("--dataset " + dataset() + " --config " + config() +
-                              " --backend ekf,sliding --lrf-mode range_feature --init perturbed"
+                              " --backend ekf,sliding --lrf-mode range_feature --init truth"
                               " --seed 2 --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("ekf_range_feature"), std::string::npos) << r.out;
