@@ -23,18 +23,21 @@ build: deps $(BUILD_DIR)/CMakeCache.txt
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
-# The main job until the back-ends land: render the fixed 12000 m -> 200 m canyon descent,
-# run the front-end on it and measure its tracks against the truth, and tile a contact sheet.
+# The main job: render the last DEMO_START_ALTITUDE m of the fixed canyon descent (3560 m ->
+# 200 m, 60 s, 601 images; 12000 renders the whole 12000 m descent, about 4x longer), run the front-end once and, on its FrameTracks, the EKF and the
+# sliding-window smoother with range features and the visual-only EKF from the paper's
+# perturbed initial state; print the summary table and write the plots to DEMO_DIR/run/plots.
 # DEMO_DIR is build output: every run rewrites it.
+DEMO_START_ALTITUDE ?= 3560
+DEMO_SEED     ?= 7
 demo: build
-	$(BUILD_DIR)/apps/sirvio_sim --config config/canyon_descent.yaml --seed 7 \
-	    --out $(DEMO_DIR)/descent --threads $(DEMO_THREADS) --overwrite
-	$(BUILD_DIR)/apps/sirvio_track --dataset $(DEMO_DIR)/descent --out $(DEMO_DIR)/tracks \
-	    --config config/mahd.yaml --truth_config config/canyon_descent.yaml --draw_every 100 \
-	    --overwrite
-	/usr/bin/python3 scripts/contact_sheet.py --dataset $(DEMO_DIR)/descent \
-	    --out $(DEMO_DIR)/contact_sheet.png --overwrite
-	@echo "demo: dataset $(DEMO_DIR)/descent, tracks $(DEMO_DIR)/tracks, sheet $(DEMO_DIR)/contact_sheet.png"
+	$(BUILD_DIR)/apps/sirvio_sim --config config/canyon_descent.yaml --seed $(DEMO_SEED) \
+	    --out $(DEMO_DIR)/descent --threads $(DEMO_THREADS) --overwrite \
+	    --set sim.trajectory.start_altitude=$(DEMO_START_ALTITUDE)
+	$(BUILD_DIR)/apps/sirvio_run --dataset $(DEMO_DIR)/descent --config config/mahd.yaml \
+	    --estimators ekf:range_feature,sliding:range_feature,ekf:none --init perturbed \
+	    --seed $(DEMO_SEED) --out $(DEMO_DIR)/run --plots --overwrite
+	@echo "demo: dataset $(DEMO_DIR)/descent, results $(DEMO_DIR)/run, plots $(DEMO_DIR)/run/plots"
 
 # Benchmarks measure the library as a user gets it: Release without assertions.
 bench: deps

@@ -24,6 +24,8 @@
 #include "eval/estimator_factory.h"
 #include "eval/pipeline.h"
 #include "eval/result_files.h"
+#include "sim/simulation.h"
+#include "sim/terrain_factory.h"
 
 DEFINE_string(dataset, "", "dataset folder (SEQ or SEQ/mav0): images, or tracks0/ FrameTracks");
 DEFINE_string(config, "", "YAML config: sensors (what the dataset does not give), frontend, "
@@ -128,6 +130,20 @@ int run() {
   for (const auto& [b, m] : pairs)
     estimators.push_back({b, m, makeEstimator(b, m, config, reader.sensors())});
 
+  // A simulated dataset says where it came from: the facet estimators' true planarity error
+  // (the paper's Fig. 8) needs its terrain.
+  const bool any_facet = std::any_of(pairs.begin(), pairs.end(),
+                                     [](const auto& p) { return p.second == "facet"; });
+  const fs::path sim_yaml = fs::path(FLAGS_dataset).filename() == "mav0"
+                                ? fs::path(FLAGS_dataset).parent_path() / "sim.yaml"
+                                : fs::path(FLAGS_dataset) / "sim.yaml";
+  if (any_facet && fs::is_regular_file(sim_yaml)) {
+    sim::SimOptions sim;
+    ConfigFile::load(sim_yaml.string()).read("sim", sim);
+    std::fprintf(stderr, "sirvio_run: %s: building the %s terrain for the facet planarity error\n",
+                 sim_yaml.string().c_str(), sim.terrain.type.c_str());
+    options.terrain = sim::makeTerrain(sim.terrain);
+  }
   std::fprintf(stderr, "sirvio_run: %zu %s, %zu estimator(s), --init %s --seed %llu\n",
                source.frameCount(), source.yieldsTracks() ? "track frames" : "images",
                estimators.size(), FLAGS_init.c_str(),

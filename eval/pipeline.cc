@@ -8,6 +8,8 @@
 #include <optional>
 
 #include "core/error.h"
+#include "backend_ekf/ekf_estimator.h"
+#include "eval/facet_truth.h"
 #include "eval/initial_state.h"
 #include "eval/result_files.h"
 #include "eval/state_error.h"
@@ -66,6 +68,26 @@ PipelineResult runPipeline(MeasurementSource& source, const SensorOptions& senso
   std::optional<FeatureTracker> tracker;
   if (!stream.yieldsTracks()) tracker.emplace(options.frontend, sensors);
 
+  // The hooks refer to facet_truth: the guard removes them when this function leaves, however.
+  std::optional<FacetPlanarityTruth> facet_truth;
+  struct HookGuard {
+    std::vector<EkfEstimator*> hooked;
+    ~HookGuard() {
+      for (EkfEstimator* ekf : hooked) ekf->setFacetPlanarityHook({});
+    }
+  } guard;
+  if (options.terrain) {
+    facet_truth.emplace(options.terrain, truth, sensors);
+    for (EstimatorRun& run : estimators) {
+      auto* ekf = dynamic_cast<EkfEstimator*>(run.estimator.get());
+      if (!ekf || run.lrf_mode != "facet") continue;
+      ekf->setFacetPlanarityHook([&](double t, const std::array<uint64_t, 3>& ids) {
+        return facet_truth->planarityError(t, ids);
+      });
+      guard.hooked.push_back(ekf);
+    }
+  }
+
   PipelineResult result;
   bool initialized = false;
   const size_t total = stream.frameCount();
@@ -104,6 +126,7 @@ PipelineResult runPipeline(MeasurementSource& source, const SensorOptions& senso
     } else {
       tracks = frame.tracks;
     }
+    if (facet_truth) facet_truth->observe(tracks);
     ++result.frames;
     std::string note;
     for (Lane& lane : lanes) {

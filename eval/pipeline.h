@@ -13,6 +13,7 @@
 #include "eval/eval_options.h"
 #include "eval/run_metrics.h"
 #include "frontend/frontend_options.h"
+#include "sim/terrain.h"
 
 // One run end to end (sirvio_run's body, docs/eval.md): the front-end runs once over the
 // source's images (or the source's FrameTracks are taken as they are), and the same
@@ -37,6 +38,9 @@ struct PipelineOptions {
   FrontendOptions frontend;
   bool use_gyro = true;            // seed KLT and RANSAC with the gyro rotation
   double range_tolerance = 0.005;  // s, an LRF reading this close to an image belongs to it
+  // The simulated terrain of the dataset, when known (its sim.yaml): the EKF's facet
+  // estimators then report the true facet planarity error (eval/facet_truth.h).
+  std::shared_ptr<const sim::Terrain> terrain;
   // Called after every frame with the frames done, the total, and a short status note.
   std::function<void(size_t, size_t, const std::string&)> progress;
 };
