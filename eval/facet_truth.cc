@@ -32,6 +32,12 @@ void FacetPlanarityTruth::observe(const FrameTracks& frame) {
   }
 }
 
+std::optional<Eigen::Vector3d> FacetPlanarityTruth::point(uint64_t track_id) const {
+  const auto it = points_W_.find(track_id);
+  if (it == points_W_.end()) return std::nullopt;
+  return it->second;
+}
+
 std::optional<double> FacetPlanarityTruth::planarityError(
     double t, const std::array<uint64_t, 3>& track_ids) const {
   std::array<Eigen::Vector3d, 3> P_W;

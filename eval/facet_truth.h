@@ -31,6 +31,8 @@ class FacetPlanarityTruth {
   // NaN-free: empty when a track has no point, the truth does not cover t, or the beam
   // misses the terrain.
   std::optional<double> planarityError(double t, const std::array<uint64_t, 3>& track_ids) const;
+  // The true terrain point of a track, once observe() has seen its first observation.
+  std::optional<Eigen::Vector3d> point(uint64_t track_id) const;
 
  private:
   std::optional<Eigen::Vector3d> hit(const Eigen::Isometry3d& T_WC, const Eigen::Vector3d& o_C,
