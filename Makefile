@@ -24,9 +24,10 @@ test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
 # The main job: render the last DEMO_START_ALTITUDE m of the fixed canyon descent (3560 m ->
-# 200 m, 60 s, 601 images; 12000 renders the whole 12000 m descent, about 4x longer), run the front-end once and, on its FrameTracks, the EKF and the
-# sliding-window smoother with range features and the visual-only EKF from the paper's
-# perturbed initial state; print the summary table and write the plots to DEMO_DIR/run/plots.
+# 200 m, 60 s, 601 images; 12000 renders the whole 12000 m descent, about 4x longer), run
+# the front-end once and, on its FrameTracks, the EKF and the sliding-window smoother with
+# range features and the visual-only EKF from the paper's perturbed initial state; print the
+# summary table and write the plots to DEMO_DIR/run/plots.
 # DEMO_DIR is build output: every run rewrites it.
 DEMO_START_ALTITUDE ?= 3560
 DEMO_SEED     ?= 7

@@ -104,7 +104,10 @@ int run() {
   const sirvio::SensorOptions& sensors = reader.sensors();
   if (source.yieldsTracks())
     throw sirvio::Error(FLAGS_dataset, 0, "holds FrameTracks (tracks0/), no images to track");
-  const sirvio::GroundTruth ground_truth(reader.groundTruth(), FLAGS_dataset);
+  // Only --truth_config needs the ground truth (and its checks).
+  const sirvio::GroundTruth ground_truth(
+      FLAGS_truth_config.empty() ? std::vector<sirvio::NavState>() : reader.groundTruth(),
+      FLAGS_dataset);
 
   const fs::path out(FLAGS_out);
   if (fs::exists(out) && !FLAGS_overwrite)
