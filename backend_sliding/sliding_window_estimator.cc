@@ -3,14 +3,14 @@
 #include <ceres/solver.h>
 #include <glog/logging.h>
 
-#include <Eigen/SparseCholesky>
-#include <Eigen/SparseCore>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <sstream>
 
+#include "backend_sliding/covariance_recovery.h"
+#include "backend_sliding/estimator_access.h"
 #include "backend_sliding/feature_depth.h"
 #include "backend_sliding/marginalizer.h"
 #include "backend_sliding/window_factors.h"
@@ -104,6 +104,9 @@ class SlidingWindowEstimator::Impl {
   StateEstimate estimate() const { return estimate_; }
   EstimatorStatus status() const { return status_; }
   FrameDiagnostics lastFrameDiagnostics() const { return diagnostics_; }
+
+  const WindowState& window() const { return window_; }
+  const ImuLinks& imuLinks() const { return links_; }
 
   std::vector<NavState> windowStates() const {
     std::vector<NavState> out;
@@ -499,46 +502,19 @@ bool SlidingWindowEstimator::Impl::solveAndRecover(double t) {
       return false;
     }
 
-  // Covariance of the newest state: the inverse of the Schur complement of the window's
-  // information matrix JᵀJ (prior included) onto its 15 tangent coordinates.
   const auto t1 = std::chrono::steady_clock::now();
-  WindowFrame& newest = window_.newest();
-  ceres::Problem::EvaluateOptions eo;
-  eo.parameter_blocks = {newest.pose, newest.speed_bias};
-  for (auto& [id, f] : window_.frames)
-    if (id != newest.frame) {
-      eo.parameter_blocks.push_back(f.pose);
-      eo.parameter_blocks.push_back(f.speed_bias);
-    }
-  for (auto& [track, f] : window_.features) eo.parameter_blocks.push_back(f.block);
-  ceres::CRSMatrix crs;
-  problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs);
-  std::vector<Eigen::Triplet<double>> entries;
-  entries.reserve(crs.values.size());
-  for (int r = 0; r < crs.num_rows; ++r)
-    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k)
-      entries.emplace_back(r, crs.cols[k], crs.values[k]);
-  Eigen::SparseMatrix<double> J(crs.num_rows, crs.num_cols);
-  J.setFromTriplets(entries.begin(), entries.end());
-  const Eigen::SparseMatrix<double> H = J.transpose() * J;
-  const Eigen::SimplicialLLT<Eigen::SparseMatrix<double>> llt(H);
-  if (llt.info() != Eigen::Success) {
-    diverge("information matrix not positive definite", t);
-    return false;
-  }
-  const Eigen::MatrixXd X = llt.solve(Eigen::MatrixXd::Identity(H.rows(), 15));
-  Matrix15 P_block = X.topRows(15);
-  P_block = 0.5 * (P_block + P_block.transpose()).eval();
-  const Matrix15 P = blockToErrorOrder(P_block);
+  const NewestCovariance cov = newestStateCovariance(*problem, window_);
   set("covariance_ms", msSince(t1));
-  if (!P.allFinite() || P.diagonal().minCoeff() <= 0.0) {
-    diverge("newest-state covariance not positive", t);
+  if (!cov.ok) {
+    diverge(cov.failure, t);
     return false;
   }
+  const Matrix15& P = cov.covariance;
   if (std::sqrt(P.block<3, 3>(0, 0).trace()) > options_.max_position_sigma) {
     diverge("position sigma beyond max_position_sigma", t);
     return false;
   }
+  const WindowFrame& newest = window_.newest();
   estimate_.state = newest.navState();
   estimate_.covariance = P;
   return true;
@@ -559,6 +535,13 @@ FrameDiagnostics SlidingWindowEstimator::lastFrameDiagnostics() const {
 }
 std::vector<NavState> SlidingWindowEstimator::windowStates() const {
   return impl_->windowStates();
+}
+
+const WindowState& SlidingWindowAccess::window(const SlidingWindowEstimator& e) {
+  return e.impl_->window();
+}
+const ImuLinks& SlidingWindowAccess::imuLinks(const SlidingWindowEstimator& e) {
+  return e.impl_->imuLinks();
 }
 
 }  // namespace sirvio
