@@ -14,8 +14,8 @@ void FrameStream::releasePending() {
   out.frame.t = pending_->t;
   out.frame.index = frames_++;
   out.frame.has_image = true;
-  out.frame.range = inputs_.rangeAt(pending_->t);
-  out.frame.R_prev_curr = inputs_.rotationSincePrevious(pending_->t);
+  out.frame.range = inputs_.takeRangeAt(pending_->t);
+  out.frame.R_prev_curr = inputs_.takeRotationSincePrevious(pending_->t);
   out.frame.image = std::move(*pending_);
   pending_.reset();
   ready_.push_back(std::move(out));

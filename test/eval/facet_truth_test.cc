@@ -5,8 +5,8 @@
 #include <cmath>
 #include <memory>
 
-#include "sim/flat_terrain.h"
-#include "sim/tilted_plane_terrain.h"
+#include "sim/terrain/flat_terrain.h"
+#include "sim/terrain/tilted_plane_terrain.h"
 
 namespace sirvio {
 namespace {

@@ -11,7 +11,7 @@
 
 #include "core/measurement_source.h"
 #include "sim/dataset_generator.h"
-#include "test/sim/analytic_terrain.h"
+#include "test/support/analytic_terrain.h"
 
 namespace sirvio::sim {
 namespace {
