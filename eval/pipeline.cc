@@ -34,6 +34,8 @@ struct Lane {
   std::unique_ptr<EstimatorOutput> output;
   RunMetrics metrics;
   double pending_ms = 0.0;  // IMU propagation since the last frame
+  std::optional<double> last_t;  // the last estimate time compared, so a refused frame's
+                                 // unchanged estimate is counted once (as in errors.csv)
 };
 
 }  // namespace
@@ -62,7 +64,7 @@ PipelineResult runPipeline(MeasurementSource& source, const SensorOptions& senso
     lanes.push_back({&run,
                      std::make_unique<EstimatorOutput>(
                          (fs::path(options.out_dir) / run.name()).string(), options.overwrite, true),
-                     RunMetrics(run.backend, run.lrf_mode, options.eval)});
+                     RunMetrics(run.backend, run.lrf_mode, options.eval), 0.0, std::nullopt});
 
   FrameStream stream(source, sensors, options.range_tolerance);
   std::optional<FeatureTracker> tracker;
@@ -138,9 +140,11 @@ PipelineResult runPipeline(MeasurementSource& source, const SensorOptions& senso
       const StateEstimate x = est.estimate();
       const EstimatorStatus status = est.status();
       std::optional<StateError> error;
+      const bool advanced = !lane.last_t || x.state.t > *lane.last_t;
+      if (advanced) lane.last_t = x.state.t;
       if (truth.covers(x.state.t)) {
         error = stateError(truth.at(x.state.t), x);
-        lane.metrics.addError(*error);
+        if (advanced) lane.metrics.addError(*error);
       } else if (!x.state.p_WI.allFinite() || !x.state.v_WI.allFinite()) {
         lane.metrics.addNonFinite(x.state.t);
       }

@@ -102,6 +102,10 @@ TEST_F(SirvioRunTest, BothBackendsWriteEveryFile) {
     EXPECT_EQ(lines(d / "errors.csv"), lines(d / "estimate.csv")) << name;
     EXPECT_EQ(lines(d / "trajectory.tum"), lines(d / "estimate.csv")) << name;
     const std::string summary = readFile(d / "summary.json");
+    // The summary's errors are the rows of errors.csv, each estimate counted once.
+    EXPECT_NE(summary.find("\"frames_with_truth\": " + std::to_string(lines(d / "errors.csv") - 1)),
+              std::string::npos)
+        << name << summary;
     for (const char* key : {"\"backend\"", "\"lrf_mode\": \"range_feature\"", "\"frames\": 81",
                             "\"rmse_velocity\"", "\"final_velocity_error\"",
                             "\"final_position_error\"", "\"mean_nees\"", "\"fraction_in_band\"",
