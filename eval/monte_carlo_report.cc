@@ -1,0 +1,228 @@
+#include "eval/monte_carlo_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "core/config.h"
+#include "core/csv.h"
+#include "core/error.h"
+#include "eval/eval_options.h"
+#include "eval/monte_carlo.h"
+#include "eval/nees_band.h"
+
+namespace sirvio {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunRow {
+  bool diverged = false;
+  double final_vel_err = 0.0, vel_rmse = 0.0, sim_ms = 0.0, frontend_ms = 0.0, backend_ms = 0.0;
+  std::string reason;
+};
+
+// The row of `estimator` in DIR/runs/<k>/run.csv.
+RunRow readRunRow(const std::string& dir, size_t k, const std::string& estimator) {
+  const std::string path = (fs::path(runDir(dir, k)) / "run.csv").string();
+  csv::Reader r(path);
+  bool header = true;
+  while (r.next()) {
+    if (header) {
+      header = false;
+      continue;
+    }
+    if (r.columns() != 10) r.fail("expected 10 columns");
+    if (r.field(0) != estimator) continue;
+    RunRow row;
+    row.diverged = r.int64At(1, "diverged") != 0;
+    row.final_vel_err = r.anyDoubleAt(2, "final_vel_err");
+    row.vel_rmse = r.anyDoubleAt(3, "vel_rmse");
+    row.sim_ms = r.doubleAt(6, "sim_ms_per_frame");
+    row.frontend_ms = r.doubleAt(7, "frontend_ms_per_frame");
+    row.backend_ms = r.doubleAt(8, "backend_ms_per_frame");
+    row.reason = std::string(r.field(9));
+    return row;
+  }
+  throw Error(path, 0, "has no row for estimator " + estimator + ": a corrupt run");
+}
+
+// (t, nees_v) of every frame of DIR/runs/<k>/<estimator>/errors.csv.
+std::vector<std::pair<double, double>> readNeesV(const std::string& dir, size_t k,
+                                                 const std::string& estimator) {
+  const std::string path = (fs::path(runDir(dir, k)) / estimator / "errors.csv").string();
+  if (!fs::exists(path)) throw Error(path, 0, "missing: a corrupt run");
+  csv::Reader r(path);
+  std::vector<std::pair<double, double>> out;
+  bool header = true;
+  while (r.next()) {
+    if (header) {
+      header = false;
+      continue;
+    }
+    r.expectColumns(14);
+    out.emplace_back(r.doubleAt(0, "t"), r.anyDoubleAt(11, "nees_v"));
+  }
+  return out;
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return v.empty() ? NAN : s / v.size();
+}
+
+}  // namespace
+
+std::vector<EstimatorMonteCarloSummary> writeMonteCarloReport(const std::string& dir) {
+  const MonteCarloSpec spec = MonteCarloSpec::read(dir);
+  EvalOptions eval;
+  ConfigFile::fromString(spec.config_yaml, (fs::path(dir) / "config.yaml").string())
+      .read("eval", eval);
+  for (size_t k = 0; k < spec.runs; ++k)
+    if (!runComplete(dir, k))
+      throw Error(runDir(dir, k), 0,
+                  "missing: the Monte Carlo is not finished (resume it, or merge its shards)");
+  const size_t n = spec.runs;
+  const NeesBand band = neesBand(3, static_cast<int>(n), eval.band_probability);
+
+  std::vector<EstimatorMonteCarloSummary> rows;
+  std::vector<std::vector<double>> averages;  // per estimator, per frame
+  std::vector<double> times;
+  double sim_ms = 0.0, frontend_ms = 0.0;
+  for (const auto& name : spec.estimators) {
+    EstimatorMonteCarloSummary s;
+    s.estimator = name;
+    s.runs = n;
+    std::vector<double> finals, rmses, ms;
+    std::vector<double> sum;
+    size_t frames = std::numeric_limits<size_t>::max();
+    for (size_t k = 0; k < n; ++k) {
+      const RunRow row = readRunRow(dir, k, name);
+      if (row.diverged) {
+        ++s.diverged;
+        s.divergences.push_back("run " + std::to_string(k) + ": " + row.reason);
+      }
+      if (std::isfinite(row.final_vel_err)) finals.push_back(row.final_vel_err);
+      if (std::isfinite(row.vel_rmse)) rmses.push_back(row.vel_rmse);
+      ms.push_back(row.backend_ms);
+      sim_ms += row.sim_ms / (n * spec.estimators.size());
+      frontend_ms += row.frontend_ms / (n * spec.estimators.size());
+      const auto nees = readNeesV(dir, k, name);
+      frames = std::min(frames, nees.size());
+      if (sum.size() < nees.size()) sum.resize(nees.size(), 0.0);
+      for (size_t j = 0; j < nees.size(); ++j) sum[j] += nees[j].second;
+      if (times.size() < nees.size()) {
+        times.resize(nees.size());
+        for (size_t j = 0; j < nees.size(); ++j) times[j] = nees[j].first;
+      }
+    }
+    sum.resize(frames);
+    size_t in_band = 0, finite = 0;
+    double nees_sum = 0.0;
+    for (double& a : sum) {
+      a /= n;
+      if (std::isfinite(a)) {
+        ++finite;
+        nees_sum += a;
+      }
+      in_band += band.contains(a);
+    }
+    s.final_vel_err_mean = mean(finals);
+    double var = 0.0;
+    for (double f : finals) var += (f - s.final_vel_err_mean) * (f - s.final_vel_err_mean);
+    s.final_vel_err_std = finals.size() > 1 ? std::sqrt(var / (finals.size() - 1)) : NAN;
+    s.final_vel_err_max = finals.empty() ? NAN : *std::max_element(finals.begin(), finals.end());
+    s.vel_rmse_mean = mean(rmses);
+    s.nees_v_mean = finite ? nees_sum / finite : NAN;
+    s.nees_v_in_band = frames ? static_cast<double>(in_band) / frames : NAN;
+    s.ms_per_frame = mean(ms);
+    rows.push_back(s);
+    averages.push_back(std::move(sum));
+  }
+
+  const fs::path out(dir);
+  {
+    std::ofstream f;
+    csv::openOutput((out / "summary.csv").string(), true, f);
+    f << kMonteCarloSummaryHeader << "\n";
+    for (const auto& s : rows)
+      f << s.estimator << "," << s.runs << "," << s.diverged << ","
+        << csv::formatDouble(s.final_vel_err_mean) << "," << csv::formatDouble(s.final_vel_err_std)
+        << "," << csv::formatDouble(s.final_vel_err_max) << "," << csv::formatDouble(s.vel_rmse_mean)
+        << "," << csv::formatDouble(s.nees_v_mean) << "," << csv::formatDouble(s.nees_v_in_band)
+        << "," << csv::formatDouble(s.ms_per_frame) << "\n";
+    csv::closeOutput((out / "summary.csv").string(), f);
+  }
+  {
+    std::ofstream f;
+    csv::openOutput((out / "nees_v.csv").string(), true, f);
+    f << "t";
+    for (const auto& s : rows) f << "," << s.estimator;
+    f << ",band_lower,band_upper\n";
+    size_t frames = times.size();
+    for (const auto& a : averages) frames = std::min(frames, a.size());
+    for (size_t j = 0; j < frames; ++j) {
+      f << csv::formatDouble(times[j]);
+      for (const auto& a : averages) f << "," << csv::formatDouble(a[j]);
+      f << "," << csv::formatDouble(band.lower) << "," << csv::formatDouble(band.upper) << "\n";
+    }
+    csv::closeOutput((out / "nees_v.csv").string(), f);
+  }
+  {
+    std::ofstream f;
+    csv::openOutput((out / "summary.md").string(), true, f);
+    char line[512];
+    f << "# Monte Carlo: " << n << " runs, seed " << spec.seed << ", " << spec.mode
+      << " mode\n\n"
+      << "| estimator | runs | diverged | final \\|e_v\\| mean | std | max | RMSE \\|e_v\\| mean | "
+         "NEES_v mean | NEES_v in band | ms/frame |\n"
+      << "|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& s : rows) {
+      std::snprintf(line, sizeof line,
+                    "| %s | %zu | %zu | %.3f | %.3f | %.3f | %.3f | %.2f | %.2f | %.2f |\n",
+                    s.estimator.c_str(), s.runs, s.diverged, s.final_vel_err_mean,
+                    s.final_vel_err_std, s.final_vel_err_max, s.vel_rmse_mean, s.nees_v_mean,
+                    s.nees_v_in_band, s.ms_per_frame);
+      f << line;
+    }
+    const double frames = times.empty() ? 0.0 : static_cast<double>(times.size());
+    std::snprintf(line, sizeof line,
+                  "\nVelocity errors in m/s (final: at the last frame, over runs where finite). "
+                  "NEES band (%.0f %%, chi2(3N)/N, N = %zu): [%.3f, %.3f].\n\n"
+                  "## Time per run (%.0f frames)\n\n| part | ms/frame | s/run |\n|---|---|---|\n"
+                  "| simulation (%s) | %.2f | %.2f |\n| front-end | %.2f | %.2f |\n",
+                  100.0 * eval.band_probability, n, band.lower, band.upper, frames,
+                  spec.mode == "images" ? "rendering, IMU, LRF" : "feature tracks, IMU, LRF",
+                  sim_ms, sim_ms * frames / 1e3, frontend_ms, frontend_ms * frames / 1e3);
+    f << line;
+    double total = sim_ms + frontend_ms;
+    for (const auto& s : rows) {
+      std::snprintf(line, sizeof line, "| %s | %.2f | %.2f |\n", s.estimator.c_str(),
+                    s.ms_per_frame, s.ms_per_frame * frames / 1e3);
+      f << line;
+      total += s.ms_per_frame;
+    }
+    std::snprintf(line, sizeof line,
+                  "| **total** | %.2f | %.2f |\n\nOne run takes %.1f s of one core; %zu runs "
+                  "%.2f h on one core, %.2f h on two.\n",
+                  total, total * frames / 1e3, total * frames / 1e3, n,
+                  total * frames * n / 3.6e6, total * frames * n / 7.2e6);
+    f << line;
+    f << "\n## Diverged runs\n\n";
+    bool any = false;
+    for (const auto& s : rows)
+      for (const auto& d : s.divergences) {
+        f << "- " << s.estimator << ", " << d << "\n";
+        any = true;
+      }
+    if (!any) f << "None.\n";
+    csv::closeOutput((out / "summary.md").string(), f);
+  }
+  return rows;
+}
+
+}  // namespace sirvio
