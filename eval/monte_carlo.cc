@@ -132,6 +132,7 @@ std::string runOne(const RunContext& c, size_t k) {
   options.overwrite = false;
   options.init = "perturbed";
   options.seed = init;
+  options.terrain = c.terrain;  // the facet estimators' true planarity error (Fig. 8)
   const PipelineResult result = runPipeline(source, c.sensors, truth, estimators, options);
   // runPipeline wants a folder of its own; its contents become the run's.
   for (const auto& entry : fs::directory_iterator(partial / "out"))
