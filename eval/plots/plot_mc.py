@@ -5,6 +5,11 @@
                         one row per estimator (the paper's Fig. 9); diverged runs in red
   final_velocity_error.png  distribution of the final velocity error norm per estimator
   nees_v.png            the run-averaged velocity NEES over time with its chi2(3N)/N band
+  run0/                 run 0 alone (the single-run experiments): velocity_modes.png, the
+                        velocity error with and without range features per back-end (the
+                        paper's Fig. 5); facet_planarity_<estimator>.png, the facet's planarity
+                        error beside the velocity error (Fig. 8), from plot_run.py; and
+                        plot_run.py's velocity_error.png (with its own 3 sigma) and nees.png
 
 usage: plot_mc.py DIR
 """
@@ -17,6 +22,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_run  # noqa: E402
 
 
 def read_csv(path):
@@ -138,6 +146,46 @@ def main(dir_):
     fig.suptitle(f"Velocity NEES averaged over runs, {title}")
     fig.tight_layout()
     fig.savefig(os.path.join(out, "nees_v.png"), dpi=90)
+    plt.close(fig)
+
+    single_run(dir_, estimators, title)
+
+
+def single_run(dir_, estimators, title):
+    """Figures of run 0 alone, to DIR/plots/run0/."""
+    run = os.path.join(dir_, "runs", "0")
+    plots = os.path.join(dir_, "plots", "run0")
+    os.makedirs(plots, exist_ok=True)
+    runs = [(name, plot_run.load(os.path.join(run, name))) for name in estimators]
+    plot_run.error_plot(runs, "v", "velocity", "m/s", os.path.join(plots, "velocity_error.png"))
+    plot_run.nees_plot(runs, os.path.join(plots, "nees.png"))
+    plot_run.planarity_plots(run, runs, plots)
+
+    # Fig. 5: the velocity error norm of each LRF mode, one panel per back-end.
+    backends = sorted({e.split("_", 1)[0] for e in estimators})
+    styles = {"none": ("tab:red", "visual only"), "facet": ("tab:orange", "range facet"),
+              "range_feature": ("tab:blue", "range feature")}
+    fig, axes = plt.subplots(len(backends), 1, figsize=(10, 3.2 * len(backends)), sharex=True,
+                             squeeze=False)
+    for ax, backend in zip(axes[:, 0], backends):
+        for e in estimators:
+            b, mode = e.split("_", 1)
+            if b != backend:
+                continue
+            header, rows = read_csv(os.path.join(run, e, "errors.csv"))
+            t = [num(r[0]) for r in rows]
+            ev = [math.sqrt(sum(num(r[4 + a]) ** 2 for a in range(3))) for r in rows]
+            colour, label = styles.get(mode, ("k", mode))
+            ax.plot(t, ev, color=colour, lw=1.0, label=label)
+        ax.set_yscale("log")
+        ax.set_ylabel("|v_true - v_est| [m/s]")
+        ax.set_title(f"{backend}: velocity error with and without range features (paper Fig. 5)")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+    axes[-1, 0].set_xlabel("t [s]")
+    fig.suptitle(f"run 0, {title}")
+    fig.tight_layout()
+    fig.savefig(os.path.join(plots, "velocity_modes.png"), dpi=90)
     plt.close(fig)
 
 
