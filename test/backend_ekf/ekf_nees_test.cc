@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "backend_ekf/chi2.h"
-#include "sim/terrain_factory.h"
+#include "sim/terrain/terrain_factory.h"
 #include "test/backend_ekf/ekf_sim_run.h"
 
 // Consistency of the velocity covariance with range features: 20 feature-level MAHD descents

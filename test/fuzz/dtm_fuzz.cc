@@ -13,7 +13,7 @@
 #include <cstring>
 #include <mutex>
 
-#include "sim/dtm_terrain.h"
+#include "sim/terrain/dtm_terrain.h"
 #include "test/fuzz/fuzz_support.h"
 
 using namespace sirvio;
