@@ -13,6 +13,7 @@
 #include <limits>
 #include <mutex>
 
+#include "core/csv.h"
 #include "core/error.h"
 
 namespace sirvio::sim {
@@ -37,7 +38,7 @@ double metresPerUnit(const std::string& unit) {
 // an undefined conversion.
 float heightAsFloat(double h, const std::string& path, const char* what) {
   if (!(std::fabs(h) <= std::numeric_limits<float>::max()))
-    throw Error(path, 0, std::string(what) + " of " + std::to_string(h) +
+    throw Error(path, 0, std::string(what) + " of " + csv::formatDouble(h) +
                              " m is not finite or beyond float range");
   return static_cast<float>(h);
 }
