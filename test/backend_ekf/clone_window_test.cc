@@ -15,13 +15,6 @@ const Eigen::Isometry3d kTIC = [] {
   return T;
 }();
 
-Eigen::Isometry3d pose(const Eigen::VectorXd& d, const Eigen::Isometry3d& T) {
-  Eigen::Isometry3d out = T;
-  out.translation() += d.head<3>();
-  out.linear() = T.linear() * so3::Exp(d.segment<3>(3));
-  return out;
-}
-
 TEST(CloneWindowTest, ReanchorJacobiansAreNumeric) {
   const EkfState s = testState(1, 13, kTIC);
   const FeatureBlock& fb = *s.feature(100);
@@ -29,10 +22,10 @@ TEST(CloneWindowTest, ReanchorJacobiansAreNumeric) {
   const Reanchored r = reanchorFeature(fb.f, Ta, Tb, kTIC);
   ASSERT_TRUE(r.valid);
   auto f_a = [&](const Eigen::VectorXd& d) {
-    return Eigen::VectorXd(reanchorFeature(fb.f, pose(d, Ta), Tb, kTIC).f.vector());
+    return Eigen::VectorXd(reanchorFeature(fb.f, perturbedPose(Ta, d), Tb, kTIC).f.vector());
   };
   auto f_b = [&](const Eigen::VectorXd& d) {
-    return Eigen::VectorXd(reanchorFeature(fb.f, Ta, pose(d, Tb), kTIC).f.vector());
+    return Eigen::VectorXd(reanchorFeature(fb.f, Ta, perturbedPose(Tb, d), kTIC).f.vector());
   };
   auto f_f = [&](const Eigen::VectorXd& d) {
     return Eigen::VectorXd(

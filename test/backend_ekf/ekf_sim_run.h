@@ -10,6 +10,7 @@
 #include "core/config.h"
 #include "core/so3.h"
 #include "sim/simulation.h"
+#include "test/backend_ekf/ekf_test_state.h"
 
 // Runs EkfEstimator on a feature-level SimulationStream and records, per accepted frame, the
 // estimate against the truth (tests of backend_ekf only).
@@ -68,13 +69,7 @@ inline InitialState sampledPrior(const NavState& truth, const Matrix15& P, uint6
   Eigen::Matrix<double, 15, 1> e;
   for (int i = 0; i < 15; ++i) e[i] = n01(rng);
   const Eigen::Matrix<double, 15, 1> d = Eigen::LLT<Matrix15>(P).matrixL() * e;
-  NavState x = truth;
-  x.p_WI += d.segment<3>(0);
-  x.v_WI += d.segment<3>(3);
-  x.q_WI = so3::plus(x.q_WI, d.segment<3>(6));
-  x.b_g += d.segment<3>(9);
-  x.b_a += d.segment<3>(12);
-  return InitialState(x, P);
+  return InitialState(perturbedNav(truth, d), P);
 }
 
 template <class PriorFn>

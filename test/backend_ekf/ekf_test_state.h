@@ -16,6 +16,25 @@ inline Eigen::Quaterniond nadir() {
   return Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
 }
 
+// T ⊞ d for a pose and its tangent [δp δθ] (factors/pose_manifold.h convention).
+inline Eigen::Isometry3d perturbedPose(const Eigen::Isometry3d& T, const Eigen::VectorXd& d) {
+  Eigen::Isometry3d out = T;
+  out.translation() += d.head<3>();
+  out.linear() = T.linear() * so3::Exp(d.segment<3>(3));
+  return out;
+}
+
+// x ⊞ d for the IMU state and its error [δp δv δθ δb_g δb_a].
+inline NavState perturbedNav(const NavState& x, const Eigen::VectorXd& d) {
+  NavState y = x;
+  y.p_WI += d.segment<3>(0);
+  y.v_WI += d.segment<3>(3);
+  y.q_WI = so3::plus(y.q_WI, d.segment<3>(6));
+  y.b_g += d.segment<3>(9);
+  y.b_a += d.segment<3>(12);
+  return y;
+}
+
 // State with clones at 0, 0.1, 0.2 s (ns keys 0, 1e8, 2e8) and `features` ground points
 // anchored alternately at the first two clones.
 inline EkfState testState(int features, uint64_t seed, const Eigen::Isometry3d& T_IC) {

@@ -21,13 +21,6 @@ const LrfBeam kBeam = [] {
   return LrfBeam(T);
 }();
 
-Eigen::Isometry3d pose(const Eigen::VectorXd& d, const Eigen::Isometry3d& T) {
-  Eigen::Isometry3d out = T;
-  out.translation() += d.head<3>();
-  out.linear() = T.linear() * so3::Exp(d.segment<3>(3));
-  return out;
-}
-
 TEST(FeatureInitTest, PlaneDepthJacobiansAreNumeric) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = (nadir() * so3::ExpQuaternion(Eigen::Vector3d(0.05, -0.03, 0.7))).toRotationMatrix();
@@ -40,7 +33,7 @@ TEST(FeatureInitTest, PlaneDepthJacobiansAreNumeric) {
     EXPECT_NEAR(1.0 / d.rho, 1185.0, 80.0);
     auto f_pose = [&](const Eigen::VectorXd& x) {
       return Eigen::VectorXd::Constant(
-          1, planeInverseDepth(pose(x, T), kTIC, z, 15.0, range, kBeam).rho);
+          1, planeInverseDepth(perturbedPose(T, x), kTIC, z, 15.0, range, kBeam).rho);
     };
     auto f_z = [&](const Eigen::VectorXd& x) {
       return Eigen::VectorXd::Constant(

@@ -42,13 +42,7 @@ TEST(ImuPropagatorTest, TransitionIsTheNumericJacobianOfTheStep) {
   const double dt = 0.01;
   const ImuStep step = propagateImu(x, s, dt, kGravity, ImuOptions{});
   auto f = [&](const Eigen::VectorXd& d) {
-    NavState y = x;
-    y.p_WI += d.segment<3>(0);
-    y.v_WI += d.segment<3>(3);
-    y.q_WI = so3::plus(y.q_WI, d.segment<3>(6));
-    y.b_g += d.segment<3>(9);
-    y.b_a += d.segment<3>(12);
-    const NavState z = propagateImu(y, s, dt, kGravity, ImuOptions{}).state;
+    const NavState z = propagateImu(perturbedNav(x, d), s, dt, kGravity, ImuOptions{}).state;
     Eigen::VectorXd e(15);
     e << z.p_WI - step.state.p_WI, z.v_WI - step.state.v_WI, so3::minus(z.q_WI, step.state.q_WI),
         z.b_g - step.state.b_g, z.b_a - step.state.b_a;
