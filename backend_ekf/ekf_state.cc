@@ -265,9 +265,10 @@ std::string EkfState::healthProblem() const {
   // matrix C = D^-1/2 P D^-1/2 plus 1e-9·I must have a Cholesky factor, which fails exactly
   // when C has an eigenvalue below −1e-9.
   const Eigen::VectorXd s = P_.diagonal().cwiseSqrt().cwiseInverse();
-  Eigen::MatrixXd C = s.asDiagonal() * P_ * s.asDiagonal();
-  C.diagonal().array() += 1e-9;
-  if (Eigen::LLT<Eigen::MatrixXd>(C).info() != Eigen::Success)
+  work_.resize(dim(), dim());  // reused between calls: no N×N allocation per frame
+  work_.noalias() = s.asDiagonal() * P_ * s.asDiagonal();
+  work_.diagonal().array() += 1e-9;
+  if (Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>>(work_).info() != Eigen::Success)
     return "covariance not positive semi-definite";
   return {};
 }

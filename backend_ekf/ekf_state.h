@@ -106,6 +106,7 @@ class EkfState {
   mutable Eigen::MatrixXd P_;
   mutable Matrix15 Phi_pending_ = Matrix15::Identity();
   mutable bool pending_ = false;
+  mutable Eigen::MatrixXd work_;  // healthProblem's scratch
 };
 
 }  // namespace sirvio
