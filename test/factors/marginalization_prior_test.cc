@@ -353,6 +353,51 @@ TEST(MarginalizationBuilder, RobustLossMatchesCeres) {
   EXPECT_LT((builder.hessian() - J.transpose() * J).norm(), 1e-12 * builder.hessian().norm());
 }
 
+TEST(MarginalizationPrior, SquareRootFormEqualsTheHessianForm) {
+  // A pose and a 9-vector with a random SPD H and gradient g: the prior built from H, g and
+  // the one given as J = Lᵀ, r₀ = L⁻¹g (H = L Lᵀ) have the same cost and Jacobian product
+  // everywhere.
+  std::mt19937_64 rng(36);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const std::vector<PriorBlock> blocks = {PriorBlock::pose(), PriorBlock::euclidean(9)};
+  Eigen::MatrixXd A(20, 15);
+  for (int i = 0; i < A.size(); ++i) A.data()[i] = n(rng);
+  const Eigen::MatrixXd H = A.transpose() * A;
+  Eigen::VectorXd g(15);
+  for (int i = 0; i < 15; ++i) g[i] = n(rng);
+  Eigen::Matrix<double, 7, 1> pose;
+  setPose(Eigen::Vector3d(1, 2, 3), so3::ExpQuaternion(Eigen::Vector3d(0.1, -0.2, 0.3)),
+          pose.data());
+  Eigen::VectorXd sb(9);
+  for (int i = 0; i < 9; ++i) sb[i] = n(rng);
+  const std::vector<Eigen::VectorXd> x_lin = {pose, sb};
+  const MarginalizationPrior from_h(blocks, {false, false}, x_lin, H, g);
+  const Eigen::LLT<Eigen::MatrixXd> llt(H);
+  const Eigen::MatrixXd J = llt.matrixU();
+  const Eigen::VectorXd r0 = llt.matrixL().solve(g);
+  const MarginalizationPrior from_sqrt =
+      MarginalizationPrior::fromSquareRoot(blocks, x_lin, J, r0);
+  EXPECT_EQ(from_sqrt.numResiduals(), 15);
+  for (int trial = 0; trial < 5; ++trial) {
+    Eigen::Matrix<double, 6, 1> d;
+    for (int i = 0; i < 6; ++i) d[i] = 0.1 * n(rng);
+    const Eigen::Matrix<double, 7, 1> x_pose = posePlus(pose, d);
+    Eigen::VectorXd x_sb = sb;
+    for (int i = 0; i < 9; ++i) x_sb[i] += 0.1 * n(rng);
+    std::vector<Eigen::MatrixXd> Ja, Jb;
+    const Eigen::VectorXd ra = from_h.residual({x_pose.data(), x_sb.data()}, &Ja);
+    const Eigen::VectorXd rb = from_sqrt.residual({x_pose.data(), x_sb.data()}, &Jb);
+    EXPECT_NEAR(ra.squaredNorm(), rb.squaredNorm(), 1e-9 * (1.0 + ra.squaredNorm()));
+    for (int b = 0; b < 2; ++b) {
+      EXPECT_LT((Ja[b].transpose() * ra - Jb[b].transpose() * rb).norm(),
+                1e-9 * (1.0 + (Ja[b].transpose() * ra).norm()));
+      EXPECT_LT((Ja[b].transpose() * Ja[b] - Jb[b].transpose() * Jb[b]).norm(),
+                1e-9 * (1.0 + (Ja[b].transpose() * Ja[b]).norm()));
+    }
+  }
+  EXPECT_THROW(MarginalizationPrior::fromSquareRoot(blocks, x_lin, J.leftCols(14), r0), Error);
+}
+
 TEST(MarginalizationPrior, RejectsMismatchedInput) {
   const std::vector<PriorBlock> blocks{PriorBlock::euclidean(2)};
   EXPECT_THROW(MarginalizationPrior(blocks, {false}, {Eigen::VectorXd::Zero(3)},
