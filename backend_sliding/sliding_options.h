@@ -32,7 +32,10 @@ struct SlidingOptions {
 
   // Solver.
   int max_iterations = 10;
-  double max_solver_time = 0.05;  // s per solve
+  // s per solve; 0: none. A wall-clock budget makes results depend on the machine's load,
+  // so by default the iteration count alone bounds a solve and the same input gives the
+  // same numbers.
+  double max_solver_time = 0.0;
   std::string linear_solver = "sparse_normal_cholesky";  // sparse_normal_cholesky | sparse_schur
   int num_threads = 1;
 
@@ -81,7 +84,8 @@ struct SlidingOptions {
     v.field("min_inverse_depth", min_inverse_depth, "1/m; farther features are refused",
             Check::positive());
     v.field("max_iterations", max_iterations, "solver iterations per frame", Check::atLeast(1));
-    v.field("max_solver_time", max_solver_time, "s per solve", Check::positive());
+    v.field("max_solver_time", max_solver_time, "s per solve, 0: no wall-clock budget",
+            Check::nonNegative());
     v.field("linear_solver", linear_solver, "sparse_normal_cholesky | sparse_schur",
             Check::oneOf({"sparse_normal_cholesky", "sparse_schur"}));
     v.field("num_threads", num_threads, "solver threads", Check::atLeast(1));

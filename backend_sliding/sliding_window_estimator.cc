@@ -467,7 +467,7 @@ bool SlidingWindowEstimator::Impl::solveAndRecover(double t) {
                                                                    : ceres::SPARSE_NORMAL_CHOLESKY;
   so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
   so.max_num_iterations = options_.max_iterations;
-  so.max_solver_time_in_seconds = options_.max_solver_time;
+  if (options_.max_solver_time > 0.0) so.max_solver_time_in_seconds = options_.max_solver_time;
   so.num_threads = options_.num_threads;
   so.minimizer_progress_to_stdout = false;
   so.logging_type = ceres::SILENT;
