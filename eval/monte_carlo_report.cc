@@ -207,8 +207,10 @@ std::vector<EstimatorMonteCarloSummary> writeMonteCarloReport(const std::string&
       total += s.ms_per_frame;
     }
     std::snprintf(line, sizeof line,
-                  "| **total** | %.2f | %.2f |\n\nOne run takes %.1f s of one core; %zu runs "
-                  "%.2f h on one core, %.2f h on two.\n",
+                  "| **total** | %.2f | %.2f |\n\nWall-clock times, measured part by part in "
+                  "the run's thread (they include any time the machine gave to other "
+                  "processes). At %.1f s per run, %zu runs take %.2f h in one thread, %.2f h "
+                  "in two on two free cores.\n",
                   total, total * frames / 1e3, total * frames / 1e3, n,
                   total * frames * n / 3.6e6, total * frames * n / 7.2e6);
     f << line;
