@@ -97,14 +97,18 @@ int run() {
   options.keep_datasets = FLAGS_keep_datasets;
   size_t in_shard = 0;
   for (size_t k = options.shard_index; k < spec.runs; k += options.shard_count) ++in_shard;
-  apps::Progress progress(in_shard, 1);
+  // Over the runs still to do (a resumed Monte Carlo skips the finished ones).
+  size_t todo = 0;
+  for (size_t k = options.shard_index; k < spec.runs; k += options.shard_count)
+    todo += !runComplete(FLAGS_out, k);
+  apps::Progress progress(todo, 1);
   progress_bar = &progress;
   options.progress = [&](size_t done, size_t, const std::string& line) {
     if (line.find("DIVERGED") != std::string::npos || line.find("FAILED") != std::string::npos) {
       progress.finish();
       std::fprintf(stderr, "%s\n", line.c_str());
     }
-    progress.update(done, "");
+    progress.update(done, "runs");
   };
   std::fprintf(stderr, "sirvio_mc: %zu runs (shard %zu/%zu: %zu), %zu estimators, %s mode, "
                "%d thread(s) -> %s\n", spec.runs, options.shard_index, options.shard_count,
