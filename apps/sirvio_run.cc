@@ -25,7 +25,7 @@
 #include "eval/pipeline.h"
 #include "eval/result_files.h"
 #include "sim/simulation.h"
-#include "sim/terrain_factory.h"
+#include "sim/terrain/terrain_factory.h"
 
 DEFINE_string(dataset, "", "dataset folder (SEQ or SEQ/mav0): images, or tracks0/ FrameTracks");
 DEFINE_string(config, "", "YAML config: sensors (what the dataset does not give), frontend, "

@@ -12,7 +12,7 @@
 #include "core/lrf_beam.h"
 #include "core/sensor_options.h"
 #include "core/types.h"
-#include "sim/terrain.h"
+#include "sim/terrain/terrain.h"
 
 // The true planarity error of a range facet (the paper's Fig. 8a) for a simulated dataset:
 // each track's true terrain point is the terrain hit of its first observation's ray from the

@@ -13,7 +13,7 @@
 #include "eval/eval_options.h"
 #include "eval/run_metrics.h"
 #include "frontend/frontend_options.h"
-#include "sim/terrain.h"
+#include "sim/terrain/terrain.h"
 
 // One run end to end (sirvio_run's body, docs/eval.md): the front-end runs once over the
 // source's images (or the source's FrameTracks are taken as they are), and the same
