@@ -22,9 +22,9 @@
 #include "eval/timed_source.h"
 #include "sim/dataset_generator.h"
 #include "sim/simulation.h"
-#include "sim/simulation_seeds.h"
+#include "sim/sensors/simulation_seeds.h"
 #include "sim/simulation_source.h"
-#include "sim/terrain_factory.h"
+#include "sim/terrain/terrain_factory.h"
 
 namespace sirvio {
 

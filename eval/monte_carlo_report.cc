@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "core/config.h"
 #include "core/csv.h"
@@ -91,6 +92,8 @@ std::vector<EstimatorMonteCarloSummary> writeMonteCarloReport(const std::string&
 
   std::vector<EstimatorMonteCarloSummary> rows;
   std::vector<std::vector<double>> averages;  // per estimator, per frame
+  std::vector<std::vector<size_t>> counts;     // runs averaged at each frame
+  std::vector<std::vector<double>> frame_times;
   std::vector<double> times;
   double sim_ms = 0.0, frontend_ms = 0.0;
   for (const auto& name : spec.estimators) {
@@ -98,8 +101,9 @@ std::vector<EstimatorMonteCarloSummary> writeMonteCarloReport(const std::string&
     s.estimator = name;
     s.runs = n;
     std::vector<double> finals, rmses, ms;
-    std::vector<double> sum;
-    size_t frames = std::numeric_limits<size_t>::max();
+    // Frames keyed by their time in ms: a run that stops early (a diverged back-end
+    // refuses frames) is left out of the later averages instead of cutting them off.
+    std::map<int64_t, std::pair<double, size_t>> by_time;  // sum of NEES_v, runs
     for (size_t k = 0; k < n; ++k) {
       const RunRow row = readRunRow(dir, k, name);
       if (row.diverged) {
@@ -111,26 +115,35 @@ std::vector<EstimatorMonteCarloSummary> writeMonteCarloReport(const std::string&
       ms.push_back(row.backend_ms);
       sim_ms += row.sim_ms / (n * spec.estimators.size());
       frontend_ms += row.frontend_ms / (n * spec.estimators.size());
-      const auto nees = readNeesV(dir, k, name);
-      frames = std::min(frames, nees.size());
-      if (sum.size() < nees.size()) sum.resize(nees.size(), 0.0);
-      for (size_t j = 0; j < nees.size(); ++j) sum[j] += nees[j].second;
-      if (times.size() < nees.size()) {
-        times.resize(nees.size());
-        for (size_t j = 0; j < nees.size(); ++j) times[j] = nees[j].first;
+      for (const auto& [t, nees] : readNeesV(dir, k, name)) {
+        auto& cell = by_time[std::llround(t * 1e3)];
+        cell.first += nees;
+        ++cell.second;
       }
     }
-    sum.resize(frames);
+    std::vector<double> sum, frame_t;
+    std::vector<size_t> count;
     size_t in_band = 0, finite = 0;
     double nees_sum = 0.0;
-    for (double& a : sum) {
-      a /= n;
+    std::map<size_t, NeesBand> bands;
+    if (times.empty())
+      for (const auto& [ms_key, cell] : by_time) times.push_back(ms_key / 1e3);
+    for (const auto& [ms_key, cell] : by_time) {
+      const double a = cell.first / cell.second;
+      auto it = bands.find(cell.second);
+      if (it == bands.end())
+        it = bands.emplace(cell.second, neesBand(3, static_cast<int>(cell.second),
+                                                 eval.band_probability)).first;
       if (std::isfinite(a)) {
         ++finite;
         nees_sum += a;
       }
-      in_band += band.contains(a);
+      in_band += it->second.contains(a);
+      sum.push_back(a);
+      count.push_back(cell.second);
+      frame_t.push_back(ms_key / 1e3);
     }
+    const size_t frames = sum.size();
     s.final_vel_err_mean = mean(finals);
     double var = 0.0;
     for (double f : finals) var += (f - s.final_vel_err_mean) * (f - s.final_vel_err_mean);
@@ -142,6 +155,8 @@ std::vector<EstimatorMonteCarloSummary> writeMonteCarloReport(const std::string&
     s.ms_per_frame = mean(ms);
     rows.push_back(s);
     averages.push_back(std::move(sum));
+    counts.push_back(std::move(count));
+    frame_times.push_back(std::move(frame_t));
   }
 
   const fs::path out(dir);
@@ -160,16 +175,14 @@ std::vector<EstimatorMonteCarloSummary> writeMonteCarloReport(const std::string&
   {
     std::ofstream f;
     csv::openOutput((out / "nees_v.csv").string(), true, f);
-    f << "t";
-    for (const auto& s : rows) f << "," << s.estimator;
-    f << ",band_lower,band_upper\n";
-    size_t frames = times.size();
-    for (const auto& a : averages) frames = std::min(frames, a.size());
-    for (size_t j = 0; j < frames; ++j) {
-      f << csv::formatDouble(times[j]);
-      for (const auto& a : averages) f << "," << csv::formatDouble(a[j]);
-      f << "," << csv::formatDouble(band.lower) << "," << csv::formatDouble(band.upper) << "\n";
-    }
+    f << "estimator,t,runs,nees_v,band_lower,band_upper\n";
+    for (size_t i = 0; i < rows.size(); ++i)
+      for (size_t j = 0; j < averages[i].size(); ++j) {
+        const NeesBand b = neesBand(3, static_cast<int>(counts[i][j]), eval.band_probability);
+        f << rows[i].estimator << "," << csv::formatDouble(frame_times[i][j]) << ","
+          << counts[i][j] << "," << csv::formatDouble(averages[i][j]) << ","
+          << csv::formatDouble(b.lower) << "," << csv::formatDouble(b.upper) << "\n";
+      }
     csv::closeOutput((out / "nees_v.csv").string(), f);
   }
   {

@@ -120,20 +120,24 @@ def main(dir_):
 
     # Run-averaged NEES with its band.
     header, rows = read_csv(os.path.join(dir_, "nees_v.csv"))
-    t = [num(r[0]) for r in rows]
-    lower, upper = num(rows[0][-2]), num(rows[0][-1])
     cols = 2 if len(estimators) > 1 else 1
     nrows = (len(estimators) + cols - 1) // cols
     fig, axes = plt.subplots(nrows, cols, figsize=(12, 2.6 * nrows + 0.6), sharex=True,
                              squeeze=False)
     for i, e in enumerate(estimators):
         ax = axes[i // cols][i % cols]
-        j = header.index(e)
-        nees = [num(r[j]) for r in rows]
-        ax.plot(t, nees, lw=0.8, color="tab:blue", label="run-averaged NEES_v")
+        mine = [r for r in rows if r[0] == e]
+        t = [num(r[1]) for r in mine]
+        nees = [num(r[3]) for r in mine]
+        lower = [num(r[4]) for r in mine]
+        upper = [num(r[5]) for r in mine]
+        ax.plot(t, nees, lw=0.8, color="tab:blue", label="NEES_v averaged over the runs at t")
         ax.axhline(3.0, color="k", lw=0.6, ls=":", label="dimension 3")
         ax.fill_between(t, lower, upper, color="tab:green", alpha=0.2,
-                        label=f"95% band [{lower:.2f}, {upper:.2f}]")
+                        label="95% band of chi2(3M)/M, M runs at t")
+        ax2 = ax.twinx()
+        ax2.plot(t, [int(r[2]) for r in mine], color="tab:gray", lw=0.6, ls="--")
+        ax2.set_ylabel("runs M", fontsize=7, color="tab:gray")
         ax.set_yscale("log")
         ax.set_title(e, fontsize=9)
         ax.grid(alpha=0.3, which="both")
