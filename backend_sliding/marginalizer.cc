@@ -10,6 +10,7 @@
 
 #include <Eigen/QR>
 
+#include "backend_sliding/feature_reanchor.h"
 #include "core/error.h"
 #include "factors/pose_manifold.h"
 
@@ -17,7 +18,8 @@ namespace sirvio {
 
 MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
                                         const std::vector<WindowFactor>& factors,
-                                        const SlidingOptions& options) {
+                                        const SlidingOptions& options,
+                                        const Eigen::Isometry3d& T_IC) {
   if (window.frames.size() < 2) throw Error("marginalization needs two window states");
   MarginalizationReport report;
   const uint64_t oldest = window.frames.begin()->first;
@@ -142,9 +144,17 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
 
   for (const BlockRef& b : marg) {
     if (b.kind != BlockRef::Kind::kFeature) continue;
+    ++report.features;
+    const auto successor = options.reanchor_features
+                               ? reanchoredFeature(window, window.features.at(b.id), T_IC)
+                               : std::nullopt;
+    if (successor) {
+      window.features.at(b.id) = *successor;
+      ++report.reanchored;
+      continue;
+    }
     window.features.erase(b.id);
     window.retired_tracks.insert(b.id);
-    ++report.features;
   }
   links.erase(oldest);
   window.frames.erase(oldest);

@@ -10,11 +10,15 @@
 // every factor touching its pose and speed-bias, or a feature anchored at it, is linearized
 // (at the blocks' first estimates with first_estimate_jacobians) and the state and those
 // features are eliminated into the window's new prior (factors/marginalization_prior.h).
-// Marginalized features retire: their later observations would count twice.
+// A marginalized feature still tracked by the window is re-anchored at its next keyframe
+// (backend_sliding/feature_reanchor.h, with reanchor_features): its remaining observations
+// are used again against the new block, VINS-Mono's approximation (they are also in the
+// prior through the eliminated old block). The others retire.
 namespace sirvio {
 
 struct MarginalizationReport {
   int features = 0;           // features marginalized with the state
+  int reanchored = 0;         // of those, continued at their next keyframe
   int factors = 0;            // factors folded into the prior
   int dropped_factors = 0;    // factors on the newest non-keyframe, dropped instead
   int prior_rank = 0;         // residuals of the new prior
@@ -24,6 +28,7 @@ struct MarginalizationReport {
 // `factors` is the list the last solve used; the window must hold at least two states.
 MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
                                         const std::vector<WindowFactor>& factors,
-                                        const SlidingOptions& options);
+                                        const SlidingOptions& options,
+                                        const Eigen::Isometry3d& T_IC);
 
 }  // namespace sirvio

@@ -50,6 +50,8 @@ struct WindowFeature {
   double block[3];
   bool is_range_feature = false;
   double range = 0.0;  // LRF range of a range feature at its anchor (creation) frame
+  // Re-anchored after its first anchor left: the range factor went into the prior with it.
+  bool reanchored = false;
   // A range feature whose creation image carried no observation of it (the front-end's
   // look-ahead): its anchor bearing is the LRF beam's, constrained with the pixel σ.
   bool bearing_from_beam = false;

@@ -75,7 +75,7 @@ Newest marginalizeAndSolve(Window w, const WindowFactorBuilder& builder,
     if (scale > 0.0) perturb(scale);
     FactorCounts counts;
     const auto factors = builder.build(w.state, w.links, &counts);
-    marginalizeOldest(w.state, w.links, factors, options);
+    marginalizeOldest(w.state, w.links, factors, options, SensorOptions{}.camera.T_IC);
     if (corrupt) corrupt(w.state);
   }
   // The solve starts away from the optimum (2 cm, 5 mm/s, 1 mrad), so that it has to find it.
@@ -118,6 +118,9 @@ TEST(Marginalization, FixedLagNewestStateMatchesTheFullBatch) {
   SensorOptions sensors;
   SlidingOptions options = test::testOptions();
   options.window_size = 100;  // nothing leaves while the window is recorded
+  // Exact equality to the batch holds for the Schur complement alone: a re-anchored feature
+  // reuses observations already in the prior (VINS-Mono's approximation).
+  options.reanchor_features = false;
   options.keyframe_max_interval = 0.2;
   SlidingWindowEstimator estimator(options, sensors);
   sim::SimulationStream stream(test::lowFlight(2.5), sensors, 11);
