@@ -1,5 +1,7 @@
 #include "backend_sliding/feature_reanchor.h"
 
+#include <algorithm>
+
 #include "factors/anchored_inverse_depth.h"
 
 namespace sirvio {
