@@ -71,6 +71,12 @@ constexpr int kSize = 15;
 }  // namespace error_index
 
 using Matrix15 = Eigen::Matrix<double, 15, 15>;
+using Vector15 = Eigen::Matrix<double, 15, 1>;
+
+// x ⊞ δ in the order and convention above: p + δp, v + δv, R·Exp(δθ), b_g + δb_g, b_a + δb_a.
+NavState boxplus(const NavState& x, const Vector15& delta);
+// a ⊟ b, the δ with b ⊞ δ = a (δθ = Log(R_bᵀ R_a)); t is not compared.
+Vector15 boxminus(const NavState& a, const NavState& b);
 
 // What a back-end starts from: the state at the first IMU sample it will be given and the
 // covariance of its error [δp δv δθ δb_g δb_a]. There is no default covariance: a prior that

@@ -26,13 +26,7 @@ inline Eigen::Isometry3d perturbedPose(const Eigen::Isometry3d& T, const Eigen::
 
 // x ⊞ d for the IMU state and its error [δp δv δθ δb_g δb_a].
 inline NavState perturbedNav(const NavState& x, const Eigen::VectorXd& d) {
-  NavState y = x;
-  y.p_WI += d.segment<3>(0);
-  y.v_WI += d.segment<3>(3);
-  y.q_WI = so3::plus(y.q_WI, d.segment<3>(6));
-  y.b_g += d.segment<3>(9);
-  y.b_a += d.segment<3>(12);
-  return y;
+  return boxplus(x, Vector15(d));
 }
 
 // State with clones at 0, 0.1, 0.2 s (ns keys 0, 1e8, 2e8) and `features` ground points

@@ -63,21 +63,12 @@ inline NavState perturbed(const NavState& truth, const Matrix15& P, std::mt19937
   Eigen::Matrix<double, 15, 1> z;
   for (int k = 0; k < 15; ++k) z[k] = n(rng);
   const Eigen::Matrix<double, 15, 1> e = Eigen::LLT<Matrix15>(P).matrixL() * z;
-  NavState s = truth;
-  s.p_WI += e.segment<3>(0);
-  s.v_WI += e.segment<3>(3);
-  s.q_WI = so3::plus(truth.q_WI, e.segment<3>(6));
-  s.b_g += e.segment<3>(9);
-  s.b_a += e.segment<3>(12);
-  return s;
+  return boxplus(truth, e);
 }
 
 // [δp δv δθ δb_g δb_a] of the estimate relative to the truth (right perturbation).
 inline Eigen::Matrix<double, 15, 1> stateError(const NavState& est, const NavState& truth) {
-  Eigen::Matrix<double, 15, 1> e;
-  e << est.p_WI - truth.p_WI, est.v_WI - truth.v_WI, so3::minus(est.q_WI, truth.q_WI),
-      est.b_g - truth.b_g, est.b_a - truth.b_a;
-  return e;
+  return boxminus(est, truth);
 }
 
 // Feeds the stream to the estimator, initialized at the first IMU sample from `make_prior`

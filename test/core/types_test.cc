@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "core/so3.h"
 
 namespace sirvio {
 namespace {
@@ -50,6 +51,23 @@ TEST(InitialState, RefusesWhatNoFilterCanStartFrom) {
 TEST(StateEstimate, AnUncomputedCovarianceIsNaNNotIdentity) {
   const StateEstimate e;
   EXPECT_TRUE(e.covariance.array().isNaN().all());
+}
+
+TEST(NavStateBoxplus, PerturbsEachBlockInTheErrorStateOrderAndRotatesOnTheRight) {
+  NavState x;
+  x.p_WI = Eigen::Vector3d(1, 2, 3);
+  x.v_WI = Eigen::Vector3d(0, 0, -56);
+  x.q_WI = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));
+  Vector15 d;
+  for (int k = 0; k < 15; ++k) d[k] = 0.01 * (k + 1) * (k % 2 ? -1.0 : 1.0);
+  const NavState y = boxplus(x, d);
+  EXPECT_TRUE(y.p_WI.isApprox(x.p_WI + d.segment<3>(0)));
+  EXPECT_TRUE(y.v_WI.isApprox(x.v_WI + d.segment<3>(3)));
+  EXPECT_TRUE(y.q_WI.toRotationMatrix().isApprox(x.q_WI.toRotationMatrix() *
+                                                 so3::Exp(d.segment<3>(6))));
+  EXPECT_TRUE(y.b_g.isApprox(d.segment<3>(9)));
+  EXPECT_TRUE(y.b_a.isApprox(d.segment<3>(12)));
+  EXPECT_LT((boxminus(y, x) - d).norm(), 1e-12);
 }
 
 }  // namespace
