@@ -9,6 +9,7 @@
 #include <exception>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/config.h"
@@ -113,12 +114,14 @@ inline ConfigFile loadConfig(const std::string& path, const std::vector<std::str
 }
 
 // Progress on stderr: a bar with the ETA redrawn in place on a terminal, otherwise a plain
-// line every `every` steps (logs stay readable).
+// line every `every` steps (logs stay readable), "<unit> done/total  ... ETA ...": the unit
+// is what is counted (sirvio_run counts frames, sirvio_mc runs).
 class Progress {
  public:
-  Progress(size_t total, size_t every)
-      : total_(total), every_(every ? every : 1), tty_(::isatty(::fileno(stderr)) != 0),
-        start_(std::chrono::steady_clock::now()), last_(start_) {}
+  Progress(size_t total, size_t every, std::string unit = "frame")
+      : total_(total), every_(every ? every : 1), unit_(std::move(unit)),
+        tty_(::isatty(::fileno(stderr)) != 0), start_(std::chrono::steady_clock::now()),
+        last_(start_) {}
 
   void update(size_t done, const std::string& note) {
     const auto now = std::chrono::steady_clock::now();
@@ -129,12 +132,13 @@ class Progress {
       last_ = now;
       const int width = 30;
       const int filled = total_ ? static_cast<int>(width * std::min<double>(1.0, double(done) / total_)) : 0;
-      std::fprintf(stderr, "\r[%s%s] %zu/%zu  ETA %4.0f s  %s   ", std::string(filled, '#').c_str(),
-                   std::string(width - filled, '.').c_str(), done, total_, eta, note.c_str());
+      std::fprintf(stderr, "\r[%s%s] %s %zu/%zu  ETA %4.0f s  %s   ",
+                   std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(),
+                   unit_.c_str(), done, total_, eta, note.c_str());
       open_ = true;
     } else if (done % every_ == 0 || done == total_) {
-      std::fprintf(stderr, "frame %zu/%zu  %.0f s elapsed, ETA %.0f s  %s\n", done, total_, elapsed,
-                   eta, note.c_str());
+      std::fprintf(stderr, "%s %zu/%zu  %.0f s elapsed, ETA %.0f s  %s\n", unit_.c_str(), done,
+                   total_, elapsed, eta, note.c_str());
     }
   }
   // Ends an open bar line.
@@ -145,6 +149,7 @@ class Progress {
 
  private:
   size_t total_, every_;
+  std::string unit_;
   bool tty_;
   bool open_ = false;
   std::chrono::steady_clock::time_point start_, last_;

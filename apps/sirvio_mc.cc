@@ -101,14 +101,14 @@ int run() {
   size_t todo = 0;
   for (size_t k = options.shard_index; k < spec.runs; k += options.shard_count)
     todo += !runComplete(FLAGS_out, k);
-  apps::Progress progress(todo, 1);
+  apps::Progress progress(todo, 1, "run");
   progress_bar = &progress;
   options.progress = [&](size_t done, size_t, const std::string& line) {
     if (line.find("DIVERGED") != std::string::npos || line.find("FAILED") != std::string::npos) {
       progress.finish();
       std::fprintf(stderr, "%s\n", line.c_str());
     }
-    progress.update(done, "runs");
+    progress.update(done, "");
   };
   std::fprintf(stderr, "sirvio_mc: %zu runs (shard %zu/%zu: %zu), %zu estimators, %s mode, "
                "%d thread(s) -> %s\n", spec.runs, options.shard_index, options.shard_count,

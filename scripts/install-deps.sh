@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs with apt only the Debian packages sirvio needs that are missing.
 # Idempotent: when everything is present it changes nothing and runs no apt-get update.
-#   --fuzz  also clang and libFuzzer for `make fuzz` (test/fuzz), which `make test` does not need.
+#   --fuzz   also clang and libFuzzer for `make fuzz` (test/fuzz), which `make test` does not need.
+#   --slurm  also Slurm and munge for the one-node cluster of `make slurm-check`
+#            (scripts/slurm-local.sh), which `make test` does not need either.
 set -euo pipefail
 
 packages=(
@@ -13,11 +15,14 @@ packages=(
 )
 # libclang-rt-14-dev holds the fuzzer and sanitizer runtimes clang links with -fsanitize.
 fuzz_packages=(clang-14 libfuzzer-14-dev libclang-rt-14-dev)
+# slurm-wlm pulls slurmctld, slurmd and the client commands (sbatch, squeue, sacct ...).
+slurm_packages=(slurm-wlm munge)
 
 for arg in "$@"; do
   case "$arg" in
     --fuzz) packages+=("${fuzz_packages[@]}") ;;
-    *) echo "install-deps: unknown option $arg (known: --fuzz)" >&2; exit 2 ;;
+    --slurm) packages+=("${slurm_packages[@]}") ;;
+    *) echo "install-deps: unknown option $arg (known: --fuzz, --slurm)" >&2; exit 2 ;;
   esac
 done
 
