@@ -10,7 +10,7 @@ CMAKE_FLAGS  ?=
 DEMO_DIR     ?= $(BUILD_DIR)/demo
 DEMO_THREADS ?= $(JOBS)
 
-.PHONY: all deps build test demo bench sanitize fuzz clean
+.PHONY: all deps build test demo bench sanitize fuzz slurm-check clean
 
 all: build
 
@@ -62,6 +62,15 @@ fuzz:
 	    -DSIRVIO_FUZZ=ON -DSIRVIO_BUILD_BENCH=OFF $(CMAKE_FLAGS)
 	cmake --build $(FUZZ_DIR) -j $(JOBS) --target sirvio_fuzz_harnesses
 	FUZZ_RUNS=$(FUZZ_RUNS) FUZZ_SECONDS=$(FUZZ_SECONDS) bash scripts/run-fuzz.sh $(FUZZ_DIR)
+
+# sirvio_mc through Slurm on a one-node cluster of this machine (scripts/slurm-local.sh, as
+# root): a 4-shard feature-level Monte Carlo as a job array and a dependent merge, compared
+# byte for byte with the unsharded run of the same seed (docs/eval.md "Running on Slurm").
+# Not part of `make test`. The cluster stays up afterwards: scripts/slurm-local.sh down.
+slurm-check: deps $(BUILD_DIR)/CMakeCache.txt
+	@bash scripts/install-deps.sh --slurm
+	cmake --build $(BUILD_DIR) -j $(JOBS) --target sirvio_mc
+	bash scripts/slurm-check.sh $(BUILD_DIR)
 
 clean:
 	rm -rf $(BUILD_DIR) $(BENCH_DIR) $(SANITIZE_DIR) $(FUZZ_DIR)

@@ -64,7 +64,7 @@ SelectTypeParameters=CR_Core_Memory
 DefMemPerCPU=2048
 SchedulerType=sched/backfill
 # A merge whose shards failed (afterok never satisfiable) is cancelled, not left pending.
-SchedulerParameters=kill_invalid_depend
+DependencyParameters=kill_invalid_depend
 # No accounting daemon; finished jobs stay visible to 'scontrol show job' for an hour, and
 # every job's end state is appended to jobcomp.txt.
 AccountingStorageType=accounting_storage/none
@@ -74,6 +74,7 @@ JobCompLoc=$STATE/log/jobcomp.txt
 MinJobAge=3600
 ReturnToService=2
 MpiDefault=none
+MailProg=/bin/true
 $node
 PartitionName=local Nodes=$host Default=YES MaxTime=INFINITE State=UP
 EOF

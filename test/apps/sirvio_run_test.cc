@@ -1,40 +1,25 @@
 // sirvio_run end to end on a short feature-level dataset written by the simulator: both
 // back-ends write every result file, and bad input gets a clear error and loses nothing.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <memory>
 #include <sstream>
 #include <string>
 
 #include "sim/dataset_generator.h"
 #include "sim/simulation.h"
+#include "test/support/run_program.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out;  // stdout and stderr together
-};
+using Result = sirvio::test::ProgramResult;
 
 Result runProgram(const std::string& args) {
-  const std::string command = std::string(SIRVIO_RUN_BINARY) + " " + args + " 2>&1";
-  Result r;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buffer;
-  size_t n;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), n);
-  const int status = ::pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return sirvio::test::runProgram(SIRVIO_RUN_BINARY, args);
 }
 
 std::string readFile(const fs::path& p) {
