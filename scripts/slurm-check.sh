@@ -38,6 +38,7 @@ eval "$(bash "$repo/scripts/slurm-local.sh" env)"
 rm -rf "$out"
 mkdir -p "$out"
 
+echo "slurm-check: $(date -u +%FT%TZ), load: $(uptime | sed 's/.*load average: //')"
 t0=$(date +%s)
 ids=$(SIRVIO_MC=$mc bash "$repo/eval/slurm/submit.sh" "$config" "$runs" "$seed" "$out/sharded" \
   "$shards" "${mc_args[@]}")
@@ -108,4 +109,4 @@ echo "slurm-check: merged vs unsharded: $compared files compared, $differ differ
 ((differ == 0)) || die "the merged Monte Carlo differs from the unsharded one"
 echo "slurm-check: summary.csv of the merge ($a/summary.csv):"
 cat "$a/summary.csv"
-echo "slurm-check: PASS"
+echo "slurm-check: PASS ($(date -u +%FT%TZ), load: $(uptime | sed 's/.*load average: //'))"

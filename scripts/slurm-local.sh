@@ -102,6 +102,15 @@ wait_for() {
   return 1
 }
 
+# Stops the daemon whose pid file is $STATE/$1.pid, if it runs.
+stop() {
+  local pid
+  alive "$STATE/$1.pid" || return 0
+  pid=$(cat "$STATE/$1.pid")
+  kill "$pid"
+  wait_for "! kill -0 $pid" 10 || die "$1 (pid $pid) does not stop"
+}
+
 up() {
   command -v slurmctld >/dev/null && command -v munged >/dev/null ||
     bash "$here/install-deps.sh" --slurm
@@ -117,27 +126,22 @@ up() {
   local changed=0
   [[ $old == "$(cat "$CONF")" ]] || changed=1
   if alive "$STATE/slurmctld.pid" && ((changed == 0)); then :; else
-    alive "$STATE/slurmctld.pid" && kill "$(cat "$STATE/slurmctld.pid")" && sleep 1
+    stop slurmctld
     slurmctld -f "$CONF" || die "slurmctld did not start (see $STATE/log/slurmctld.log)"
   fi
   wait_for "scontrol ping | grep -q UP" 20 || die "slurmctld does not answer (see $STATE/log/slurmctld.log)"
   if alive "$STATE/slurmd.pid" && ((changed == 0)); then :; else
-    alive "$STATE/slurmd.pid" && kill "$(cat "$STATE/slurmd.pid")" && sleep 1
+    stop slurmd
     slurmd -f "$CONF" || die "slurmd did not start (see $STATE/log/slurmd.log)"
   fi
-  wait_for "sinfo -h -N -o %t | grep -Eq '^(idle|mix|alloc)'" 30 ||
+  wait_for "sinfo -h -N -o %t | grep -Eq '^(idle|mix|alloc)$'" 30 ||
     die "the node did not come up: $(sinfo -N 2>&1) (see $STATE/log/slurmd.log)"
   echo "slurm-local: up, $(sinfo -h -N -o '%N %c CPUs %m MB %t'); export SLURM_CONF=$CONF"
 }
 
 down() {
   local name
-  for name in slurmd slurmctld munge/munged; do
-    if alive "$STATE/$name.pid"; then
-      kill "$(cat "$STATE/$name.pid")"
-      wait_for "! kill -0 $(cat "$STATE/$name.pid")" 10 || die "$name does not stop"
-    fi
-  done
+  for name in slurmd slurmctld munge/munged; do stop "$name"; done
   echo "slurm-local: down (state and logs kept in $STATE)"
 }
 
@@ -153,10 +157,10 @@ status() {
   fi
 }
 
-[[ $(id -u) -eq 0 ]] || die "must run as root (it starts slurmd)"
+root() { [[ $(id -u) -eq 0 ]] || die "must run as root (it starts slurmd, which runs the jobs)"; }
 case "${1:-}" in
-  up) up ;;
-  down) down ;;
+  up) root; up ;;
+  down) root; down ;;
   status) status ;;
   env) echo "export SLURM_CONF=$CONF" ;;
   *) echo "usage: $0 up|down|status|env" >&2; exit 2 ;;
