@@ -137,8 +137,8 @@ class Progress {
                    unit_.c_str(), done, total_, eta, note.c_str());
       open_ = true;
     } else if (done % every_ == 0 || done == total_) {
-      std::fprintf(stderr, "%s %zu/%zu  %.0f s elapsed, ETA %.0f s  %s\n", unit_.c_str(), done,
-                   total_, elapsed, eta, note.c_str());
+      std::fprintf(stderr, "%s %zu/%zu  %.0f s elapsed, ETA %.0f s%s%s\n", unit_.c_str(), done,
+                   total_, elapsed, eta, note.empty() ? "" : "  ", note.c_str());
     }
   }
   // Ends an open bar line.
