@@ -47,10 +47,10 @@ merge=$(awk '$1 == "merge" {print $2}' <<<"$ids")
 echo "slurm-check: submitted $runs runs of seed $seed in $shards shards: array job $array, merge job $merge (afterok:$array)"
 
 echo "slurm-check: the unsharded reference meanwhile (log: $out/unsharded.log)"
-/usr/bin/time -f "unsharded: %e s wall, %U s user, %S s sys" -o "$out/unsharded.time" \
-  nice -n 10 "$mc" --config "$config" --runs "$runs" --seed "$seed" --out "$out/unsharded" \
-  "${mc_args[@]}" --plots=false >"$out/unsharded.log" 2>&1 || die "the unsharded run failed: $(tail -n 5 "$out/unsharded.log")"
-cat "$out/unsharded.time"
+TIMEFORMAT="unsharded: %R s wall, %U s user, %S s sys"
+time nice -n 10 "$mc" --config "$config" --runs "$runs" --seed "$seed" --out "$out/unsharded" \
+  "${mc_args[@]}" --plots=false >"$out/unsharded.log" 2>&1 ||
+  die "the unsharded run failed: $(tail -n 5 "$out/unsharded.log")"
 
 waited=0
 while [[ -n $(squeue -h -j "$array,$merge" -o %i 2>/dev/null) ]]; do

@@ -40,6 +40,8 @@ write_conf() {
   local host node
   host=$(hostname -s)
   node=$(node_line)
+  local name=${node%% *}
+  name=${name#NodeName=}
   cat >"$CONF.new" <<EOF
 # Written by scripts/slurm-local.sh for $host; rewritten by every 'up'.
 ClusterName=sirvio-local
@@ -76,7 +78,7 @@ ReturnToService=2
 MpiDefault=none
 MailProg=/bin/true
 $node
-PartitionName=local Nodes=$host Default=YES MaxTime=INFINITE State=UP
+PartitionName=local Nodes=$name Default=YES MaxTime=INFINITE State=UP
 EOF
   mv "$CONF.new" "$CONF"
 }

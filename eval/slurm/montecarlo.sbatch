@@ -28,15 +28,15 @@ case "$role" in
     config=${1:?CONFIG} runs=${2:?RUNS} seed=${3:?SEED}
     shift 3
     i=${SLURM_ARRAY_TASK_ID:?the shard role runs as a job array task}
-    /usr/bin/time -f "shard $i: %e s wall, %U s user, %S s sys" \
-      "$mc" --config "$config" --runs "$runs" --seed "$seed" --shard "$i/$shards" \
+    TIMEFORMAT="shard $i: %R s wall, %U s user, %S s sys"
+    time "$mc" --config "$config" --runs "$runs" --seed "$seed" --shard "$i/$shards" \
       --out "$out/shard-$i" "$@"
     ;;
   merge)
     dirs=()
     for ((i = 0; i < shards; ++i)); do dirs+=("$out/shard-$i"); done
-    /usr/bin/time -f "merge: %e s wall, %U s user, %S s sys" \
-      "$mc" merge "$out/merged" "${dirs[@]}" "$@"
+    TIMEFORMAT="merge: %R s wall, %U s user, %S s sys"
+    time "$mc" merge "$out/merged" "${dirs[@]}" "$@"
     ;;
   *)
     echo "montecarlo.sbatch: unknown role '$role' (shard or merge)" >&2
