@@ -44,7 +44,8 @@ ids=$(SIRVIO_MC=$mc bash "$repo/eval/slurm/submit.sh" "$config" "$runs" "$seed" 
   "$shards" "${mc_args[@]}")
 array=$(awk '$1 == "array" {print $2}' <<<"$ids")
 merge=$(awk '$1 == "merge" {print $2}' <<<"$ids")
-echo "slurm-check: submitted $runs runs of seed $seed in $shards shards: array job $array, merge job $merge (afterok:$array)"
+echo "slurm-check: submitted $runs runs of seed $seed in $shards shards:" \
+  "array job $array, merge job $merge (afterok:$array)"
 
 echo "slurm-check: the unsharded reference meanwhile (log: $out/unsharded.log)"
 TIMEFORMAT="unsharded: %R s wall, %U s user, %S s sys"
@@ -104,7 +105,8 @@ same "$a/manifest.txt" "$b/manifest.txt"
 same "$a/config.yaml" "$b/config.yaml"
 same "$a/nees_v.csv" "$b/nees_v.csv"
 same <(cut -d, -f1-9 "$a/summary.csv") <(cut -d, -f1-9 "$b/summary.csv")
-[[ $(ls "$a/runs") == "$(ls "$b/runs")" ]] || die "the merged and unsharded run folders differ: $(ls "$a/runs") vs $(ls "$b/runs")"
+[[ $(ls "$a/runs") == "$(ls "$b/runs")" ]] ||
+  die "the merged and unsharded run folders differ: $(ls "$a/runs") vs $(ls "$b/runs")"
 echo "slurm-check: merged vs unsharded: $compared files compared, $differ differ"
 ((differ == 0)) || die "the merged Monte Carlo differs from the unsharded one"
 echo "slurm-check: summary.csv of the merge ($a/summary.csv):"

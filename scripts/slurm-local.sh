@@ -114,8 +114,9 @@ stop() {
 }
 
 up() {
-  command -v slurmctld >/dev/null && command -v munged >/dev/null ||
+  if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
     bash "$here/install-deps.sh" --slurm
+  fi
   mkdir -p "$STATE"/{ctld,spool,log,munge}
   chmod 0755 "$STATE"
   chmod 0755 "$STATE/munge"  # munged requires its socket dir to be searchable by all
@@ -131,7 +132,8 @@ up() {
     stop slurmctld
     slurmctld -f "$CONF" || die "slurmctld did not start (see $STATE/log/slurmctld.log)"
   fi
-  wait_for "scontrol ping | grep -q UP" 20 || die "slurmctld does not answer (see $STATE/log/slurmctld.log)"
+  wait_for "scontrol ping | grep -q UP" 20 ||
+    die "slurmctld does not answer (see $STATE/log/slurmctld.log)"
   if alive "$STATE/slurmd.pid" && ((changed == 0)); then :; else
     stop slurmd
     slurmd -f "$CONF" || die "slurmd did not start (see $STATE/log/slurmd.log)"

@@ -34,7 +34,8 @@ die() { echo "submit: $*" >&2; exit 1; }
 [[ $seed =~ ^[0-9]+$ ]] || die "SEED must be a non-negative integer, got '$seed'"
 [[ $shards =~ ^[1-9][0-9]*$ ]] || die "SHARDS must be a positive integer, got '$shards'"
 ((shards <= runs)) || die "SHARDS ($shards) > RUNS ($runs) would leave empty shards"
-[[ ! -e $out/merged ]] || die "$out/merged exists: this Monte Carlo is merged already (use another OUT)"
+[[ ! -e $out/merged ]] ||
+  die "$out/merged exists: this Monte Carlo is merged already (use another OUT)"
 command -v sbatch >/dev/null || die "sbatch not found (on this machine: scripts/slurm-local.sh up)"
 
 # The jobs may start in another working directory: every path they get is absolute.

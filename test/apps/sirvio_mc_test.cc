@@ -41,6 +41,20 @@ bool contains(const std::string& text, const std::string& words) {
   return text.find(words) != std::string::npos;
 }
 
+// The files of the two runs' estimators that hold numbers are equal byte for byte (the
+// others hold wall-clock timings), and so are the report's numbers.
+void expectSameNumbers(const fs::path& a, const fs::path& b) {
+  for (const char* k : {"0", "1"})
+    for (const char* e : {"ekf_none", "ekf_range_feature"})
+      for (const char* f : {"estimate.csv", "errors.csv", "trajectory.tum"}) {
+        ASSERT_TRUE(fs::exists(a / "runs" / k / e / f)) << a / "runs" / k / e / f;
+        EXPECT_EQ(readFile(a / "runs" / k / e / f), readFile(b / "runs" / k / e / f))
+            << a / "runs" / k / e / f;
+      }
+  EXPECT_EQ(readFile(a / "nees_v.csv"), readFile(b / "nees_v.csv"));
+  EXPECT_EQ(summaryWithoutTimes(a / "summary.csv"), summaryWithoutTimes(b / "summary.csv"));
+}
+
 // 2 s (21 frames) of a MAHD descent from 1500 m over flat ground (the canyon's terrain
 // would take seconds to build in every one of the program's runs).
 const char* kConfig = R"(
@@ -70,7 +84,8 @@ class SirvioMcTest : public ::testing::Test {
   // The flags of the Monte Carlo, seed S, into DIR.
   static std::string mc(const std::string& dir, int seed = 5) {
     return "--config " + (*root_ / "tiny.yaml").string() + " --runs 2 --seed " +
-           std::to_string(seed) + " --mode features --estimators ekf_none,ekf_range_feature --out " +
+           std::to_string(seed) +
+           " --mode features --estimators ekf_none,ekf_range_feature --out " +
            (*root_ / dir).string();
   }
   static fs::path path(const std::string& name) { return *root_ / name; }
@@ -111,16 +126,7 @@ TEST_F(SirvioMcTest, ShardsMergeToTheUnshardedRunAndTheReportHasTheIssuesHeader)
             path("shard0").string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(contains(r.out, "merged 2 shards")) << r.out;
-  for (const char* k : {"0", "1"})
-    for (const char* e : {"ekf_none", "ekf_range_feature"})
-      for (const char* f : {"estimate.csv", "errors.csv", "trajectory.tum"}) {
-        const fs::path merged = path("merged") / "runs" / k / e / f;
-        ASSERT_TRUE(fs::exists(merged)) << merged;
-        EXPECT_EQ(readFile(merged), readFile(path("full") / "runs" / k / e / f)) << merged;
-      }
-  EXPECT_EQ(readFile(path("merged") / "nees_v.csv"), readFile(path("full") / "nees_v.csv"));
-  EXPECT_EQ(summaryWithoutTimes(path("merged") / "summary.csv"),
-            summaryWithoutTimes(path("full") / "summary.csv"));
+  expectSameNumbers(path("merged"), path("full"));
 
   // `report` rewrites the report from the run folders alone: the same numbers.
   fs::remove(path("merged") / "summary.csv");
@@ -136,6 +142,48 @@ TEST_F(SirvioMcTest, ShardsMergeToTheUnshardedRunAndTheReportHasTheIssuesHeader)
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_TRUE(contains(r.out, "exists; pass --overwrite")) << r.out;
   EXPECT_EQ(readFile(path("merged") / "runs" / "1" / "ekf_none" / "errors.csv"), kept);
+}
+
+// eval/slurm/submit.sh and montecarlo.sbatch without a scheduler: test/apps/fake_sbatch.sh
+// stands in for sbatch and runs each job at once as Slurm would.
+TEST_F(SirvioMcTest, SlurmScriptsRunThroughAStandInSbatch) {
+  ASSERT_EQ(runMc(mc("full")).code, 0);
+  fs::create_directories(path("bin"));
+  fs::create_symlink(SIRVIO_SOURCE_DIR "/test/apps/fake_sbatch.sh", path("bin") / "sbatch");
+  const std::string submit =
+      "PATH=" + path("bin").string() + ":$PATH FAKE_SBATCH_LOG=" + path("sbatch.log").string() +
+      " SIRVIO_MC=" SIRVIO_MC_BINARY " SIRVIO_MERGE_ARGS=--plots=false bash " SIRVIO_SOURCE_DIR
+      "/eval/slurm/submit.sh " + (*root_ / "tiny.yaml").string() + " 2 5 " +
+      path("slurm").string() + " 2 --mode features --estimators ekf_none,ekf_range_feature"
+      " --plots=false";
+  Result r = sirvio::test::runProgram("env", submit);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out, "array 101\nmerge 102\n");
+  // The array of two shards, then the merge after it.
+  std::istringstream calls(readFile(path("sbatch.log")));
+  std::string array, merge;
+  std::getline(calls, array);
+  std::getline(calls, merge);
+  EXPECT_TRUE(contains(array, "--array=0-1")) << array;
+  const std::string out = path("slurm").string();
+  EXPECT_TRUE(contains(array, "--output=" + out + "/logs/shard-%A_%a.out")) << array;
+  EXPECT_TRUE(contains(array, "montecarlo.sbatch shard " + out + " 2 ")) << array;
+  EXPECT_TRUE(contains(merge, "--dependency=afterok:101")) << merge;
+  EXPECT_TRUE(contains(merge, "montecarlo.sbatch merge " + out + " 2 --plots=false")) << merge;
+  const fs::path logs = path("slurm") / "logs";
+  const std::string shard0 = readFile(logs / "shard-101_0.out");
+  const std::string shard1 = readFile(logs / "shard-101_1.out");
+  const std::string merged = readFile(logs / "merge-102.out");
+  EXPECT_TRUE(contains(shard0, "shard 0: ")) << shard0;  // the task's times
+  EXPECT_TRUE(contains(shard1, "run 1/1")) << shard1;
+  EXPECT_TRUE(contains(merged, "merged 2 shards")) << merged;
+  EXPECT_TRUE(fs::exists(path("slurm") / "shard-0" / "runs" / "0" / "run.csv"));
+  EXPECT_TRUE(fs::exists(path("slurm") / "shard-1" / "runs" / "1" / "run.csv"));
+  expectSameNumbers(path("slurm") / "merged", path("full"));
+  // A merged Monte Carlo is not submitted again.
+  r = sirvio::test::runProgram("env", submit);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_TRUE(contains(r.out, "merged exists")) << r.out;
 }
 
 TEST_F(SirvioMcTest, AnExistingOutDirIsResumedOrRefusedNeverOverwritten) {
@@ -158,7 +206,8 @@ TEST_F(SirvioMcTest, AnExistingOutDirIsResumedOrRefusedNeverOverwritten) {
   std::ofstream(path("other") / "precious.txt") << "precious\n";
   r = runMc(mc("other"));
   EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_TRUE(contains(r.out, "holds no sirvio_mc manifest.txt; refusing to write into it")) << r.out;
+  EXPECT_TRUE(contains(r.out, "holds no sirvio_mc manifest.txt; refusing to write into it"))
+      << r.out;
   EXPECT_EQ(std::distance(fs::directory_iterator(path("other")), fs::directory_iterator()), 1);
 }
 
