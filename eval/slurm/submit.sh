@@ -13,8 +13,9 @@
 #   SIRVIO_MC          the binary (default: build/apps/sirvio_mc of this checkout)
 #   SIRVIO_SBATCH_ARGS more sbatch options for both jobs, e.g. "--partition=cpu --time=4:00:00"
 #   SIRVIO_MERGE_ARGS  more sirvio_mc merge options, e.g. "--plots=false" without matplotlib
-# A re-submission with the same arguments resumes the shards (finished runs are kept); it is
-# refused once OUT/merged exists.
+# A re-submission with the same arguments, once the earlier jobs have left the queue, resumes
+# the shards (finished runs are kept; two live tasks of one shard would race on its runs); it
+# is refused once OUT/merged exists.
 set -euo pipefail
 
 if [[ $# -lt 5 ]]; then
