@@ -37,6 +37,7 @@ void BM_Render(benchmark::State& state) {
   // A spot on the canyon floor, walls in view from 12 km (the descent of docs/sim.md).
   const double x = 15000.0, y = -3000.0;
   double step = 0.0;
+  int drawn = 0;
   for (auto _ : state) {
     // Move a little each frame, as in a descent, so nothing is cached between frames.
     const double px = x + step, py = y + 0.5 * step;
@@ -44,7 +45,9 @@ void BM_Render(benchmark::State& state) {
     const cv::Mat image =
         renderer.render(camera, nadir(px, py, terrain->height(px, py) + altitude));
     benchmark::DoNotOptimize(image.data);
+    drawn = cv::countNonZero(image);
   }
+  state.counters["drawn_px"] = drawn;
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()),
                                              benchmark::Counter::kIsRate);
 }

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <thread>
 
+#include "core/cpu_clock.h"
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/ground_truth.h"
@@ -107,6 +108,7 @@ struct RunContext {
 // One run k: simulate, track once, feed every estimator, write run.csv and run.log, rename.
 // Returns its log line.
 std::string runOne(const RunContext& c, size_t k) {
+  const double cpu_start = threadCpuSeconds();
   const std::string dir = c.options->out_dir;
   const fs::path partial = fs::path(dir) / "runs" / (".partial-" + std::to_string(k));
   if (fs::exists(partial)) fs::remove_all(partial);
@@ -169,6 +171,23 @@ std::string runOne(const RunContext& c, size_t k) {
                   s.final_error.v.norm());
     log << final_errors;
   }
+  // CPU seconds of the run's thread by stage (core/cpu_clock.h); "other" is the rest of the
+  // run: ground truth, error metrics and the result files.
+  std::ostringstream cpu_header, cpu_row;
+  const double render_s = stream.renderCpuSeconds();
+  double accounted = source.cpuSeconds() + result.frontend_cpu_seconds;
+  cpu_header << "render_s,sim_s,frontend_s";
+  cpu_row << csv::formatDouble(render_s) << "," << csv::formatDouble(source.cpuSeconds() - render_s)
+          << "," << csv::formatDouble(result.frontend_cpu_seconds);
+  for (size_t i = 0; i < result.runs.size(); ++i) {
+    cpu_header << "," << result.runs[i].backend << "_" << result.runs[i].lrf_mode << "_s";
+    cpu_row << "," << csv::formatDouble(result.estimator_cpu_seconds[i]);
+    accounted += result.estimator_cpu_seconds[i];
+  }
+  const double total_s = threadCpuSeconds() - cpu_start;
+  cpu_header << ",other_s,total_s";
+  cpu_row << "," << csv::formatDouble(total_s - accounted) << "," << csv::formatDouble(total_s);
+  writeText((partial / kCpuFile).string(), cpu_header.str() + "\n" + cpu_row.str() + "\n");
   writeText((partial / "run.log").string(), log.str() + "\n");
   writeText((partial / "run.csv").string(), table.str());  // last: marks the run complete
   fs::rename(partial, runDir(dir, k));

@@ -14,7 +14,9 @@
 // DIR/config.yaml    the effective config (file plus --set), the rest of its identity
 // DIR/runs/<k>/      one run in sirvio_run's format (<estimator>/{estimate.csv, ...}, and
 //                    scores.csv in image mode) plus run.csv (one row per estimator, the
-//                    numbers the report needs) and run.log. It is written under
+//                    numbers the report needs), cpu_seconds.csv (the CPU seconds of the
+//                    run's thread by stage: render_s, sim_s, frontend_s, <estimator>_s...,
+//                    other_s, total_s) and run.log. It is written under
 //                    DIR/runs/.partial-<k>/ and renamed when complete, so a run directory
 //                    either holds a whole run or does not exist.
 // DIR/log.txt        one line per finished run: which estimator diverged and why.
@@ -47,6 +49,8 @@ struct MonteCarloResult {
   size_t runs_in_shard = 0, runs_done = 0, runs_skipped = 0, runs_failed = 0;
   double wall_seconds = 0.0;
 };
+
+inline constexpr const char* kCpuFile = "cpu_seconds.csv";  // in each run directory
 
 const std::vector<std::string>& allEstimatorNames();  // the six backend_mode pairs
 // "ekf_range_feature" -> {"ekf", "range_feature"}; Error for an unknown name.

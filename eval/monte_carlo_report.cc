@@ -70,6 +70,31 @@ std::vector<std::pair<double, double>> readNeesV(const std::string& dir, size_t 
   return out;
 }
 
+// The columns of every run's cpu_seconds.csv (name, value per run), in the file's order;
+// empty when a run has none (made before the file existed).
+std::vector<std::pair<std::string, std::vector<double>>> readCpuSeconds(const std::string& dir,
+                                                                        size_t runs) {
+  std::vector<std::pair<std::string, std::vector<double>>> columns;
+  for (size_t k = 0; k < runs; ++k) {
+    const std::string path = (fs::path(runDir(dir, k)) / kCpuFile).string();
+    if (!fs::exists(path)) return {};
+    csv::Reader r(path);
+    if (!r.next()) r.fail("empty");
+    std::vector<std::string> names;
+    for (size_t i = 0; i < r.columns(); ++i) names.emplace_back(r.field(i));
+    if (!r.next()) r.fail("has no values");
+    r.expectColumns(names.size());
+    if (columns.empty())
+      for (const auto& name : names) columns.push_back({name, {}});
+    if (names.size() != columns.size()) r.fail("has other columns than run 0's");
+    for (size_t i = 0; i < names.size(); ++i) {
+      if (names[i] != columns[i].first) r.fail("has other columns than run 0's");
+      columns[i].second.push_back(r.doubleAt(i, names[i].c_str()));
+    }
+  }
+  return columns;
+}
+
 double mean(const std::vector<double>& v) {
   double s = 0.0;
   for (double x : v) s += x;
@@ -227,6 +252,32 @@ std::vector<EstimatorMonteCarloSummary> writeMonteCarloReport(const std::string&
                   total, total * frames / 1e3, total * frames / 1e3, n,
                   total * frames * n / 3.6e6, total * frames * n / 7.2e6);
     f << line;
+    const auto cpu = readCpuSeconds(dir, n);
+    if (!cpu.empty()) {
+      f << "\n## CPU seconds per run\n\n"
+           "CPU time of each run's thread by stage (CLOCK_THREAD_CPUTIME_ID, so "
+           "independent of the load; sim.render.threads = 1 and sliding.num_threads = 1 keep "
+           "all of a run on its thread). render: the renderer and image noise; sim: the rest "
+           "of the simulation (trajectory, IMU, LRF, feature tracks); other: ground truth, "
+           "metrics and result files.\n\n| stage | mean s/run | max s/run | share |\n"
+           "|---|---|---|---|\n";
+      const auto total_it = std::find_if(cpu.begin(), cpu.end(),
+                                         [](const auto& c) { return c.first == "total_s"; });
+      if (total_it == cpu.end())
+        throw Error((fs::path(runDir(dir, 0)) / kCpuFile).string(), 0, "has no total_s column");
+      const double total = mean(total_it->second);
+      for (const auto& [name, values] : cpu) {
+        std::snprintf(line, sizeof line, "| %s | %.2f | %.2f | %.1f %% |\n", name.c_str(),
+                      mean(values), *std::max_element(values.begin(), values.end()),
+                      100.0 * mean(values) / total);
+        f << line;
+      }
+      std::snprintf(line, sizeof line,
+                    "\nAt %.1f CPU s per run, %zu runs take %.2f h on one core, %.2f h with "
+                    "--threads 2 on two free cores.\n",
+                    total, n, total * n / 3600.0, total * n / 7200.0);
+      f << line;
+    }
     f << "\n## Diverged runs\n\n";
     bool any = false;
     for (const auto& s : rows)

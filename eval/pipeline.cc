@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "core/cpu_clock.h"
 #include "core/error.h"
 #include "backend_ekf/ekf_estimator.h"
 #include "eval/facet_truth.h"
@@ -34,6 +35,7 @@ struct Lane {
   std::unique_ptr<EstimatorOutput> output;
   RunMetrics metrics;
   double pending_ms = 0.0;  // IMU propagation since the last frame
+  double cpu_s = 0.0;       // IMU and frame calls, CPU of this thread
   std::optional<double> last_t;  // the last estimate time compared, so a refused frame's
                                  // unchanged estimate is counted once (as in errors.csv)
 };
@@ -64,7 +66,7 @@ PipelineResult runPipeline(MeasurementSource& source, const SensorOptions& senso
     lanes.push_back({&run,
                      std::make_unique<EstimatorOutput>(
                          (fs::path(options.out_dir) / run.name()).string(), options.overwrite, true),
-                     RunMetrics(run.backend, run.lrf_mode, options.eval), 0.0, std::nullopt});
+                     RunMetrics(run.backend, run.lrf_mode, options.eval), 0.0, 0.0, std::nullopt});
 
   FrameStream stream(source, sensors, options.range_tolerance);
   std::optional<FeatureTracker> tracker;
@@ -110,7 +112,9 @@ PipelineResult runPipeline(MeasurementSource& source, const SensorOptions& senso
       }
       for (Lane& lane : lanes) {
         const auto t0 = Clock::now();
+        const double cpu0 = threadCpuSeconds();
         lane.run->estimator->addImu(e.imu);
+        lane.cpu_s += threadCpuSeconds() - cpu0;
         lane.pending_ms += msSince(t0);
       }
       continue;
@@ -122,8 +126,10 @@ PipelineResult runPipeline(MeasurementSource& source, const SensorOptions& senso
     FrameTracks tracks;
     if (frame.has_image) {
       const auto t0 = Clock::now();
+      const double cpu0 = threadCpuSeconds();
       tracks = tracker->track(frame.image, frame.range,
                               options.use_gyro ? frame.R_prev_curr : std::nullopt);
+      result.frontend_cpu_seconds += threadCpuSeconds() - cpu0;
       frontend_ms = msSince(t0);
     } else {
       tracks = frame.tracks;
@@ -134,7 +140,9 @@ PipelineResult runPipeline(MeasurementSource& source, const SensorOptions& senso
     for (Lane& lane : lanes) {
       Estimator& est = *lane.run->estimator;
       const auto t0 = Clock::now();
+      const double cpu0 = threadCpuSeconds();
       const InputStatus input = est.addFrame(tracks);
+      lane.cpu_s += threadCpuSeconds() - cpu0;
       const double backend_ms = lane.pending_ms + msSince(t0);
       lane.pending_ms = 0.0;
       const StateEstimate x = est.estimate();
@@ -171,6 +179,7 @@ PipelineResult runPipeline(MeasurementSource& source, const SensorOptions& senso
     writeSummaryJson((fs::path(lane.output->dir()) / "summary.json").string(), s,
                      options.overwrite);
     result.runs.push_back(std::move(s));
+    result.estimator_cpu_seconds.push_back(lane.cpu_s);
   }
   if (result.imu_samples_skipped > 0)
     LOG(INFO) << result.imu_samples_skipped << " IMU samples before the ground truth starts skipped";

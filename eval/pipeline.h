@@ -50,6 +50,10 @@ struct PipelineResult {
   size_t frames = 0;
   size_t imu_samples_skipped = 0;  // before the ground truth starts
   double wall_seconds = 0.0;
+  // CPU seconds of the calling thread (core/cpu_clock.h) in the front-end's tracking and in
+  // each estimator's IMU and frame calls (in the order of the estimators).
+  double frontend_cpu_seconds = 0.0;
+  std::vector<double> estimator_cpu_seconds;
 };
 
 // Throws Error before writing anything when OUT exists without overwrite, the truth is empty,

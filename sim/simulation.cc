@@ -4,6 +4,7 @@
 #include <limits>
 #include <utility>
 
+#include "core/cpu_clock.h"
 #include "core/error.h"
 #include "sim/render/terrain_renderer.h"
 #include "sim/terrain/terrain_factory.h"
@@ -111,8 +112,10 @@ bool SimulationStream::next(SimEvent* event) {
     } else {
       event->kind = SimEvent::Kind::kImage;
       event->image.t = t;
+      const double cpu0 = threadCpuSeconds();
       event->image.image = renderer_->render(camera_, T_WC(t));
       image_noise_->apply(event->image.image, event->frame_index);
+      render_cpu_s_ += threadCpuSeconds() - cpu0;
     }
     return true;
   }

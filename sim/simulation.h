@@ -112,6 +112,9 @@ class SimulationStream {
   size_t frameCount() const { return frame_count_; }
   // Fraction of the events already delivered, for progress reports.
   double progress() const;
+  // CPU seconds of the calling threads spent rendering the images so far (and adding their
+  // noise): the render share of a run (core/cpu_clock.h; sim.render.threads = 1 counts all).
+  double renderCpuSeconds() const { return render_cpu_s_; }
 
   // Ground-truth pose and velocity at any t (biases are only known at IMU samples).
   NavState groundTruth(double t) const { return trajectory_.trajectory.state(t); }
@@ -139,6 +142,7 @@ class SimulationStream {
   size_t imu_count_ = 0, lrf_count_ = 0, frame_count_ = 0;
   std::optional<RangeSample> last_range_;  // the LRF reading made at last_range_ns_
   int64_t last_range_ns_ = -1;
+  double render_cpu_s_ = 0.0;
 };
 
 }  // namespace sirvio::sim

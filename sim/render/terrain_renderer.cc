@@ -55,14 +55,21 @@ std::shared_ptr<const TerrainRenderer::PixelBearings> TerrainRenderer::bearings(
     return bearings_;
   auto table = std::make_shared<PixelBearings>();
   *table = {camera.width(), camera.height(), camera.fx(), camera.fy(), camera.cx(), camera.cy(),
-            d.k1, d.k2, d.p1, d.p2, {}, {}};
-  table->x.resize(static_cast<size_t>(camera.width()) * camera.height());
-  table->y.resize(table->x.size());
+            d.k1, d.k2, d.p1, d.p2, {}, {}, {}, {}};
+  const size_t n = static_cast<size_t>(camera.width()) * camera.height();
+  table->x.resize(n);
+  table->y.resize(n);
+  table->b2.resize(n);
+  table->norm.resize(n);
   for (int v = 0; v < camera.height(); ++v)
     for (int u = 0; u < camera.width(); ++u) {
       const Eigen::Vector3d b = camera.unproject(Eigen::Vector2d(u, v));
-      table->x[static_cast<size_t>(v) * camera.width() + u] = b.x();
-      table->y[static_cast<size_t>(v) * camera.width() + u] = b.y();
+      const size_t k = static_cast<size_t>(v) * camera.width() + u;
+      table->x[k] = b.x();
+      table->y[k] = b.y();
+      // As the shading would compute them from [x, y, 1], so the table changes no bit.
+      table->b2[k] = Eigen::Vector3d(b.x(), b.y(), 1.0).squaredNorm();
+      table->norm[k] = std::sqrt(table->b2[k]);
     }
   bearings_ = table;
   return bearings_;
@@ -107,14 +114,15 @@ cv::Mat TerrainRenderer::render(const PinholeCamera& camera, const Eigen::Isomet
   auto shadeRow = [&](int v) {
     uint8_t* row = image.ptr<uint8_t>(v);
     double* drow = depth ? depth->ptr<double>(v) : nullptr;
-    // The row's drawn pixels first (point, normal, footprint), then one albedo batch.
+    // The row's drawn pixels first (point, normal, footprint), then one albedo batch. The
+    // scratch rows are sized once per thread and filled by index (no per-pixel push_back).
     thread_local std::vector<int> column;
     thread_local std::vector<double> x, y, footprint, albedo, lambert;
-    column.clear();
-    x.clear();
-    y.clear();
-    footprint.clear();
-    lambert.clear();
+    if (column.size() < static_cast<size_t>(W)) {
+      for (auto* a : {&x, &y, &footprint, &albedo, &lambert}) a->resize(W);
+      column.resize(W);
+    }
+    int drawn = 0;
     for (int u = 0; u < W; ++u) {
       const size_t k = surface.index(u, v);
       const double iz = surface.inv_z[k];
@@ -124,26 +132,25 @@ cv::Mat TerrainRenderer::render(const PinholeCamera& camera, const Eigen::Isomet
       }
       // The pixel's point lies on its own ray at the mesh's depth.
       const Eigen::Vector3d b_C(rays->x[k], rays->y[k], 1.0);
-      const double b2 = b_C.squaredNorm();
-      const double distance = std::sqrt(b2) / iz;
-      const Eigen::Vector3d d_W = R_WC * b_C / std::sqrt(b2);
+      const double b2 = rays->b2[k], norm = rays->norm[k];
+      const double distance = norm / iz;
+      const Eigen::Vector3d d_W = R_WC * b_C / norm;
       const Eigen::Vector3d point = p_WC + distance * d_W;
       if (drow) drow[u] = distance;
       const Eigen::Vector3d n =
           Eigen::Vector3d(surface.nx[k], surface.ny[k], surface.nz[k]).normalized();
-      column.push_back(u);
-      x.push_back(point.x());
-      y.push_back(point.y());
+      column[drawn] = u;
+      x[drawn] = point.x();
+      y[drawn] = point.y();
       // A pixel subtends about cos²θ / fx radians at angle θ off the axis (|b|² = 1 / cos²θ);
       // its footprint on the ground stretches as the surface turns away from the ray.
-      footprint.push_back(distance * inv_fx / b2 / std::max(std::fabs(n.dot(d_W)), 0.2));
+      footprint[drawn] = distance * inv_fx / b2 / std::max(std::fabs(n.dot(d_W)), 0.2);
       // Lambertian, normalized so that level ground under the sun has radiance = albedo.
-      lambert.push_back(std::max(0.0, n.dot(sun_W_)) * inv_sun_z);
+      lambert[drawn] = std::max(0.0, n.dot(sun_W_)) * inv_sun_z;
+      ++drawn;
     }
-    albedo.resize(column.size());
-    albedo_->values(x.data(), y.data(), footprint.data(), albedo.data(),
-                    static_cast<int>(column.size()));
-    for (size_t i = 0; i < column.size(); ++i) {
+    albedo_->values(x.data(), y.data(), footprint.data(), albedo.data(), drawn);
+    for (int i = 0; i < drawn; ++i) {
       const double radiance = albedo[i] * (ambient + (1.0 - ambient) * lambert[i]);
       row[column[i]] = static_cast<uint8_t>(std::clamp(gain * radiance + 0.5, 0.0, 255.0));
     }

@@ -46,11 +46,12 @@ class TerrainRenderer {
   std::unique_ptr<const Albedo> albedo_;
   Eigen::Vector3d sun_W_;
 
-  // Normalized bearings [x, y] of every pixel of the last camera, undistorted once.
+  // Normalized bearings b = [x, y, 1] of every pixel of the last camera, undistorted once,
+  // with |b|² and |b| (the per-pixel ray direction is R_WC·b/|b|).
   struct PixelBearings {
     int width = 0, height = 0;
     double fx = 0, fy = 0, cx = 0, cy = 0, k1 = 0, k2 = 0, p1 = 0, p2 = 0;
-    std::vector<double> x, y;
+    std::vector<double> x, y, b2, norm;
   };
   std::shared_ptr<const PixelBearings> bearings(const PinholeCamera& camera) const;
   mutable std::mutex bearings_mutex_;

@@ -158,6 +158,78 @@ TEST_F(MonteCarloTest, EveryEstimatorWritesEveryRunAndTheReportMatchesTheRunFile
   EXPECT_TRUE(fs::exists(dir / "nees_v.csv"));
 }
 
+// The columns and one run's values of DIR/runs/<k>/cpu_seconds.csv.
+std::vector<std::pair<std::string, double>> cpuSeconds(const fs::path& dir, size_t k) {
+  std::istringstream in(readFile(fs::path(runDir(dir.string(), k)) / kCpuFile));
+  std::string header, values, name, value;
+  std::getline(in, header);
+  std::getline(in, values);
+  std::stringstream h(header), v(values);
+  std::vector<std::pair<std::string, double>> out;
+  while (std::getline(h, name, ',') && std::getline(v, value, ','))
+    out.emplace_back(name, std::stod(value));
+  return out;
+}
+
+double column(const std::vector<std::pair<std::string, double>>& cpu, const std::string& name) {
+  for (const auto& [n, x] : cpu)
+    if (n == name) return x;
+  ADD_FAILURE() << "no column " << name;
+  return NAN;
+}
+
+// Every stage's CPU seconds add up to the run's: the parts are disjoint slices of its thread.
+void expectCpuSplitAddsUp(const std::vector<std::pair<std::string, double>>& cpu,
+                          const std::vector<std::string>& estimators) {
+  std::vector<std::string> names = {"render_s", "sim_s", "frontend_s"};
+  for (const auto& e : estimators) names.push_back(e + "_s");
+  names.push_back("other_s");
+  names.push_back("total_s");
+  ASSERT_EQ(cpu.size(), names.size());
+  double sum = 0.0;
+  for (size_t i = 0; i < names.size(); ++i) {
+    EXPECT_EQ(cpu[i].first, names[i]);
+    EXPECT_GE(cpu[i].second, -1e-6) << names[i];
+    if (i + 1 < names.size()) sum += cpu[i].second;
+  }
+  EXPECT_NEAR(sum, cpu.back().second, 1e-6);
+}
+
+TEST_F(MonteCarloTest, EveryRunSplitsItsCpuTimeByStage) {
+  for (size_t k = 0; k < 5; ++k) {
+    const auto cpu = cpuSeconds(*root_ / "full", k);
+    expectCpuSplitAddsUp(cpu, allEstimatorNames());
+    // Features mode renders nothing and has no front-end; the simulation and every
+    // estimator do some work.
+    EXPECT_EQ(column(cpu, "render_s"), 0.0);
+    EXPECT_EQ(column(cpu, "frontend_s"), 0.0);
+    EXPECT_GT(column(cpu, "sim_s"), 0.0);
+    for (const auto& e : allEstimatorNames()) EXPECT_GT(column(cpu, e + "_s"), 0.0) << e;
+  }
+  const std::string md = readFile(*root_ / "full" / "summary.md");
+  EXPECT_NE(md.find("## CPU seconds per run"), std::string::npos);
+  EXPECT_NE(md.find("| sliding_range_feature_s |"), std::string::npos);
+}
+
+TEST(MonteCarloImages, RenderAndFrontEndTimesAreMeasured) {
+  const fs::path dir = fs::temp_directory_path() /
+                       ("sirvio_mc_images_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  MonteCarloSpec s = spec(1, 3, {"ekf_range_feature"});
+  s.mode = "images";
+  // 1 s (10 frames) at 1500 m; the images are rendered and tracked.
+  s.config_yaml = "sim:\n  duration: 1\n  trajectory:\n    type: mahd_descent\n"
+                  "    start_altitude: 1500\n";
+  ASSERT_EQ(runMonteCarlo(s, options(dir)).runs_done, 1u);
+  const auto cpu = cpuSeconds(dir, 0);
+  expectCpuSplitAddsUp(cpu, s.estimators);
+  // Ten 640x480 frames cost well over a millisecond each to render and to track.
+  EXPECT_GT(column(cpu, "render_s"), 0.01);
+  EXPECT_GT(column(cpu, "frontend_s"), 0.005);
+  EXPECT_GT(column(cpu, "ekf_range_feature_s"), 0.0);
+  fs::remove_all(dir);
+}
+
 TEST_F(MonteCarloTest, TwoShardsMergeToTheUnshardedRunAndThreadsChangeNothing) {
   const auto s = spec(5);
   runMonteCarlo(s, options(*root_ / "shard0", 0, 2));
