@@ -1,5 +1,7 @@
-// Frames per second of the terrain renderer at 640×480 over the default canyon terrain,
-// looking straight down from 12000 m and from 200 m above the ground, with 1 and 2 threads.
+// Frames per second of the terrain renderer at 640×480 (the MAHD camera) over the default
+// canyon terrain, looking straight down from 12000 m and from 200 m above the ground, with 1
+// and 2 threads; and the image noise the simulator adds to every rendered frame (a Monte
+// Carlo run's render_s is both, docs/monte_carlo.md).
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -8,6 +10,7 @@
 #include "sim/render/terrain_renderer.h"
 #include "sim/render/terrain_view_mesh.h"
 #include "sim/render/triangle_rasterizer.h"
+#include "sim/sensors/image_noise.h"
 #include "sim/terrain/terrain_factory.h"
 
 namespace {
@@ -90,8 +93,24 @@ void BM_Rasterize(benchmark::State& state) {
   }
 }
 
+// Gaussian grey-level noise (sim.noise.image_sigma = 1) on one 640×480 frame: one normal draw
+// per pixel.
+void BM_ImageNoise(benchmark::State& state) {
+  const sirvio::PinholeCamera camera = sirvio::CameraOptions{}.camera();
+  const cv::Mat clean(camera.height(), camera.width(), CV_8UC1, cv::Scalar(120));
+  const sirvio::sim::ImageNoise noise(1.0, 7);
+  uint64_t frame = 0;
+  cv::Mat image;
+  for (auto _ : state) {
+    clean.copyTo(image);
+    noise.apply(image, frame++);
+    benchmark::DoNotOptimize(image.data);
+  }
+}
+
 }  // namespace
 
+BENCHMARK(BM_ImageNoise)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ViewMesh)->ArgName("altitude_m")->Arg(12000)->Arg(200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Rasterize)->ArgName("altitude_m")->Arg(12000)->Arg(200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Render)

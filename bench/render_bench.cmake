@@ -1,1 +1,1 @@
-sirvio_add_benchmark(render_bench DEPS sirvio_sim_render)
+sirvio_add_benchmark(render_bench DEPS sirvio_sim_render sirvio_sim_sensors)
