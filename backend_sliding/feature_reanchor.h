@@ -1,22 +1,22 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <optional>
 
 #include "backend_sliding/window_state.h"
 
-// Re-anchoring of a feature whose anchor keyframe leaves the window (VINS-Mono's shift of
-// depth to the new start frame): the feature continues anchored at the oldest remaining
-// keyframe that saw it, with (α, β, ρ) of its current world point in that camera, so that
-// the point itself does not move (docs/sliding_window.md, "Marginalization").
+// Where a feature goes when its anchor, the window's oldest state, is marginalized
+// (docs/sliding_window.md, "Marginalization"): a feature the window still tracks keeps its
+// block and moves its anchor to the oldest remaining keyframe that sees it (OpenVINS'
+// change_anchors, Basalt's landmarks whose host frame leaves); the marginalizer changes the
+// variable with the exact transform of factors/feature_anchor_change.h.
 namespace sirvio {
 
-// The feature `f` (anchored at the window's oldest state, still in `window`) re-anchored at
-// its next keyframe, or nothing when it is no longer tracked (the newest state does not see
-// it), fewer than two remaining keyframes see it (ρ would be unconstrained), or its point is
-// not in front of the new anchor camera.
-std::optional<WindowFeature> reanchoredFeature(const WindowState& window,
-                                               const WindowFeature& f,
-                                               const Eigen::Isometry3d& T_IC);
+// The new anchor of `f` (anchored at the window's oldest state), or nothing when the newest
+// state no longer sees it, no remaining keyframe does, or its point is not in front of that
+// keyframe's camera: it is then marginalized and retires.
+std::optional<uint64_t> nextAnchor(const WindowState& window, const WindowFeature& f,
+                                   const Eigen::Isometry3d& T_IC);
 
 }  // namespace sirvio

@@ -12,6 +12,7 @@
 
 #include "backend_sliding/feature_reanchor.h"
 #include "core/error.h"
+#include "factors/feature_anchor_change.h"
 #include "factors/pose_manifold.h"
 
 namespace sirvio {
@@ -26,13 +27,52 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
   const WindowFrame& newest = window.newest();
   const bool drop_newest = !newest.keyframe;
 
+  // Features anchored at x_0 that the window still tracks stay, anchored at their next
+  // keyframe (the change of variable below); the others are eliminated with x_0.
   std::set<BlockRef> marg = {BlockRef::pose(oldest), BlockRef::speedBias(oldest)};
-  for (const auto& [track, f] : window.features)
-    if (f.anchor == oldest) marg.insert(BlockRef::feature(track));
+  std::map<uint64_t, uint64_t> moved;  // track → new anchor
+  for (const auto& [track, f] : window.features) {
+    if (f.anchor != oldest) continue;
+    auto anchor = options.keep_tracked_features ? nextAnchor(window, f, T_IC) : std::nullopt;
+    // The change of variable is also taken at the linearization point: it must exist there.
+    const bool fej = options.first_estimate_jacobians;
+    if (anchor &&
+        !reanchorFeature(
+             InverseDepthFeature(window.linearizationValue(BlockRef::feature(track), fej).data()),
+             isometryFromPoseBlock(window.linearizationValue(BlockRef::pose(oldest), fej).data()),
+             isometryFromPoseBlock(window.linearizationValue(BlockRef::pose(*anchor), fej).data()),
+             T_IC)
+             .valid)
+      anchor.reset();
+    if (anchor)
+      moved.emplace(track, *anchor);
+    else
+      marg.insert(BlockRef::feature(track));
+  }
 
   auto touches = [](const WindowFactor& f, const std::set<BlockRef>& set) {
     return std::any_of(f.blocks.begin(), f.blocks.end(),
                        [&](const BlockRef& b) { return set.count(b) > 0; });
+  };
+  auto touchesMoved = [&](const WindowFactor& f) {
+    return std::any_of(f.blocks.begin(), f.blocks.end(), [&](const BlockRef& b) {
+      return b.kind == BlockRef::Kind::kFeature && moved.count(b.id) > 0;
+    });
+  };
+  // Whether a factor touches x_0 or an eliminated feature once the moved features are
+  // anchored at their new keyframes: a moved feature's reprojection into a later state
+  // then no longer does (it stays in the window, re-expressed by the builder), while its
+  // observation in x_0, its range factor and any prior on it do (they read x_0's camera).
+  auto foldedIn = [&](const WindowFactor& f) {
+    if (!touchesMoved(f)) return touches(f, marg);
+    std::set<BlockRef> others = marg;
+    others.erase(BlockRef::pose(oldest));
+    switch (f.type) {
+      case WindowFactor::Type::kReprojection: return touches(f, others);
+      case WindowFactor::Type::kRangeFacet:  // its own state first (rangeFacetBlocks)
+        return f.blocks.front() == BlockRef::pose(oldest) || touches(f, others);
+      default: return true;
+    }
   };
   const std::set<BlockRef> newest_blocks = {BlockRef::pose(newest.frame),
                                             BlockRef::speedBias(newest.frame)};
@@ -40,7 +80,7 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
   // The factors to fold in, and their blocks at the linearization values.
   std::vector<const WindowFactor*> selected;
   for (const WindowFactor& f : factors) {
-    if (!touches(f, marg)) continue;
+    if (!foldedIn(f)) continue;
     // The newest frame, when it is no keyframe, leaves the window without a prior: a factor
     // tying it to the prior would keep it alive. Its observations are dropped (VINS-Mono).
     if (drop_newest && touches(f, newest_blocks)) {
@@ -54,6 +94,16 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
     for (const BlockRef& b : f->blocks)
       if (!values.count(b))
         values.emplace(b, window.linearizationValue(b, options.first_estimate_jacobians));
+  for (const auto& [track, anchor] : moved) {
+    const BlockRef f = BlockRef::feature(track), a = BlockRef::pose(anchor);
+    if (!values.count(f)) continue;  // no factor of it is folded in: nothing to change
+    if (!values.count(a))
+      values.emplace(a, window.linearizationValue(a, options.first_estimate_jacobians));
+    if (!values.count(BlockRef::pose(oldest)))
+      values.emplace(BlockRef::pose(oldest),
+                     window.linearizationValue(BlockRef::pose(oldest),
+                                               options.first_estimate_jacobians));
+  }
 
   // A throw-away problem over copies of those values: Ceres' own evaluator gives the
   // whitened, robustified (Triggs-corrected) residuals and tangent-space Jacobians.
@@ -81,16 +131,19 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
   }
   ceres::Problem::EvaluateOptions eo;
   std::vector<BlockRef> kept;
+  std::map<BlockRef, int> column;  // tangent offset of each block in J
   int nm = 0, nk = 0;
   for (auto& [b, v] : values)
     if (marg.count(b)) {
       eo.parameter_blocks.push_back(v.data());
+      column[b] = nm;
       nm += b.priorBlock().tangentSize();
     }
   for (auto& [b, v] : values)
     if (!marg.count(b)) {
       eo.parameter_blocks.push_back(v.data());
       kept.push_back(b);
+      column[b] = nm + nk;
       nk += b.priorBlock().tangentSize();
     }
   std::vector<double> residuals;
@@ -101,6 +154,31 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
   for (int r = 0; r < crs.num_rows; ++r)
     for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) J(r, crs.cols[k]) = crs.values[k];
   const Eigen::Map<const Eigen::VectorXd> r(residuals.data(), residuals.size());
+
+  // The change of variable of each moved feature, at the linearization point: the old
+  // (α, β, ρ) in x_0's camera is the exact function f = g(f', T_a, T_0) of the new one in
+  // its next keyframe a's camera, so the folded-in factors, functions of f, become
+  // functions of (f', T_a, T_0) with J_f' = J_f ∂g/∂f', J_a += J_f ∂g/∂δT_a,
+  // J_0 += J_f ∂g/∂δT_0; the residuals do not change (docs/sliding_window.md).
+  std::map<uint64_t, Eigen::Vector3d> moved_lin;
+  for (const auto& [track, anchor] : moved) {
+    const BlockRef fb = BlockRef::feature(track), ab = BlockRef::pose(anchor),
+                   ob = BlockRef::pose(oldest);
+    if (!values.count(fb)) continue;
+    const Eigen::Isometry3d T_a = isometryFromPoseBlock(values.at(ab).data());
+    const Eigen::Isometry3d T_0 = isometryFromPoseBlock(values.at(ob).data());
+    const Reanchored forward =
+        reanchorFeature(InverseDepthFeature(values.at(fb).data()), T_0, T_a, T_IC);
+    const Reanchored back = forward.valid ? reanchorFeature(forward.f, T_a, T_0, T_IC)
+                                          : Reanchored{};
+    if (!back.valid) throw Error("marginalization: a moved feature is behind a camera");
+    const Eigen::MatrixXd J_f = J.middleCols<3>(column.at(fb));
+    J.middleCols<3>(column.at(fb)) = J_f * back.J_feature;
+    J.middleCols<6>(column.at(ab)) += J_f * back.J_old_anchor;
+    J.middleCols<6>(column.at(ob)) += J_f * back.J_new_anchor;
+    values.at(fb) = forward.f.vector();
+    moved_lin.emplace(track, forward.f.vector());
+  }
 
   // Square-root marginalization: a QR of the marginalized columns, Qᵀ[J_m J_k r] =
   // [R_m ∗ ∗; 0 J_k' r'], leaves [J_k' r'] as the square root of the Schur complement; a
@@ -136,6 +214,7 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
     auto prior = std::make_shared<MarginalizationPrior>(MarginalizationPrior::fromSquareRoot(
         blocks, x_lin, R.leftCols(nk), R.col(nk)));
     report.prior_rank = prior->numResiduals();
+    for (const auto& [track, f_lin] : moved_lin) window.features.at(track).block_lin = f_lin;
     for (size_t k = 0; k < kept.size(); ++k) window.setLinearizationPoint(kept[k], x_lin[k]);
     window.prior = WindowPrior{prior, kept};
   } else {
@@ -145,16 +224,26 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
   for (const BlockRef& b : marg) {
     if (b.kind != BlockRef::Kind::kFeature) continue;
     ++report.features;
-    const auto successor = options.reanchor_features
-                               ? reanchoredFeature(window, window.features.at(b.id), T_IC)
-                               : std::nullopt;
-    if (successor) {
-      window.features.at(b.id) = *successor;
-      ++report.reanchored;
-      continue;
-    }
     window.features.erase(b.id);
     window.retired_tracks.insert(b.id);
+  }
+  const Eigen::Isometry3d T_0 = isometryFromPoseBlock(window.frames.at(oldest).pose);
+  for (const auto& [track, anchor] : moved) {
+    WindowFeature& f = window.features.at(track);
+    const WindowFrame& a = window.frames.at(anchor);
+    const Reanchored now =
+        reanchorFeature(InverseDepthFeature(f.block), T_0, isometryFromPoseBlock(a.pose), T_IC);
+    if (!now.valid) throw Error("marginalization: a moved feature is behind its new anchor");
+    const Eigen::Vector3d v = now.f.vector();
+    std::copy(v.data(), v.data() + 3, f.block);
+    // No factor of it was folded in (possible only without an anchor factor): it starts
+    // afresh in its new anchor.
+    if (!moved_lin.count(track)) f.block_lin.reset();
+    f.anchor = anchor;
+    f.anchor_uv = a.obs.at(track);
+    f.bearing_from_beam = false;
+    f.range_in_prior = f.range_in_prior || f.is_range_feature;
+    ++report.moved;
   }
   links.erase(oldest);
   window.frames.erase(oldest);

@@ -10,15 +10,15 @@
 // every factor touching its pose and speed-bias, or a feature anchored at it, is linearized
 // (at the blocks' first estimates with first_estimate_jacobians) and the state and those
 // features are eliminated into the window's new prior (factors/marginalization_prior.h).
-// A marginalized feature still tracked by the window is re-anchored at its next keyframe
-// (backend_sliding/feature_reanchor.h, with reanchor_features): its remaining observations
-// are used again against the new block, VINS-Mono's approximation (they are also in the
-// prior through the eliminated old block). The others retire.
+// A feature anchored at the state that the window still tracks is not eliminated: its anchor
+// moves to its next keyframe (backend_sliding/feature_reanchor.h, keep_tracked_features) by
+// an exact change of variable, so its block keeps the information of the factors folded
+// into the prior (its observation in the leaving state, its range). The others retire.
 namespace sirvio {
 
 struct MarginalizationReport {
-  int features = 0;           // features marginalized with the state
-  int reanchored = 0;         // of those, continued at their next keyframe
+  int features = 0;           // features marginalized with the state (retired)
+  int moved = 0;              // features kept, anchored at their next keyframe
   int factors = 0;            // factors folded into the prior
   int dropped_factors = 0;    // factors on the newest non-keyframe, dropped instead
   int prior_rank = 0;         // residuals of the new prior

@@ -41,10 +41,10 @@ struct SlidingOptions {
 
   // Marginalization.
   bool first_estimate_jacobians = true;  // linearize marginalized factors at the prior's x_lin
-  // A still-tracked feature whose anchor leaves continues anchored at the next keyframe
-  // that sees it (VINS-Mono); off, it is marginalized and retired. Off by default: on the
-  // scale test it made the velocity error worse on seeds 1 and 2 (docs/sliding_window.md).
-  bool reanchor_features = false;
+  // A still-tracked feature whose anchor leaves keeps its block, anchored at the next
+  // keyframe that sees it, with the information of the leaving state's factors in the prior
+  // (OpenVINS, Basalt); off, it is marginalized with the state and retires.
+  bool keep_tracked_features = true;
   // Relative pivot of the column-scaled QR below which a marginalized direction counts as
   // unobserved. Small: at 12 km the global position's information is 1e-8 of a pose
   // column's, and it must survive.
@@ -95,8 +95,8 @@ struct SlidingOptions {
     v.field("num_threads", num_threads, "solver threads", Check::atLeast(1));
     v.field("first_estimate_jacobians", first_estimate_jacobians,
             "marginalize at the blocks' first linearization point");
-    v.field("reanchor_features", reanchor_features,
-            "a tracked feature whose anchor leaves is re-anchored at the next keyframe");
+    v.field("keep_tracked_features", keep_tracked_features,
+            "a tracked feature whose anchor leaves moves its anchor to the next keyframe");
     v.field("marginalization_rank_tolerance", marginalization_rank_tolerance,
             "relative QR pivot below which a marginalized direction is unobserved",
             Check::positive());

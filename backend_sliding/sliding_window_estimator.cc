@@ -39,7 +39,7 @@ const std::vector<std::string>& diagnosticNames() {
       "facet_factors",  "facets_refused",    "iterations",         "cost_before",
       "cost_after",     "solve_ms",          "marginalization_ms", "covariance_ms",
       "marginalized_features", "prior_rank", "promoted_frames",    "range_features_lost",
-      "repropagations", "imu_gaps",      "reanchored_features"};
+      "repropagations", "imu_gaps",      "moved_features"};
   return names;
 }
 
@@ -322,13 +322,13 @@ InputStatus SlidingWindowEstimator::Impl::addFrame(const FrameTracks& tracks) {
 
   // Marginalize the oldest state once K keyframes are exceeded.
   const auto t0 = std::chrono::steady_clock::now();
-  int marginalized = 0, reanchored = 0, prior_rank = window_.prior ? window_.prior->prior->numResiduals() : 0;
+  int marginalized = 0, moved = 0, prior_rank = window_.prior ? window_.prior->prior->numResiduals() : 0;
   while (window_.numKeyframes() > options_.window_size) {
     try {
       const MarginalizationReport r =
           marginalizeOldest(window_, links_, factors_, options_, sensors_.camera.T_IC);
       marginalized += r.features;
-      reanchored += r.reanchored;
+      moved += r.moved;
       prior_rank = r.prior_rank;
     } catch (const Error& e) {
       diverge(std::string("marginalization failed: ") + e.what(), tracks.t);
@@ -338,7 +338,7 @@ InputStatus SlidingWindowEstimator::Impl::addFrame(const FrameTracks& tracks) {
   }
   set("marginalization_ms", msSince(t0));
   set("marginalized_features", marginalized);
-  set("reanchored_features", reanchored);
+  set("moved_features", moved);
   set("prior_rank", prior_rank);
 
   // Forget what no longer can be used: IMU before the oldest state, old dropped frames.

@@ -88,7 +88,7 @@ void WindowFactorBuilder::addFeatureFactors(WindowState& window, const WindowFea
                     loss_, {BlockRef::pose(f.anchor), BlockRef::pose(it->first), feature}});
     ++counts->reprojection;
   }
-  if (f.is_range_feature && !f.reanchored && options_.lrf_mode == "range_feature") {
+  if (f.is_range_feature && !f.range_in_prior && options_.lrf_mode == "range_feature") {
     out->push_back({WindowFactor::Type::kRangeFeature,
                     std::make_shared<RangeFeatureCostFunction>(f.range, sensors_.lrf.sigma, beam_),
                     nullptr, {feature}});

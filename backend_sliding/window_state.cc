@@ -51,7 +51,10 @@ bool WindowState::contains(const BlockRef& b) const {
 
 Eigen::VectorXd WindowState::linearizationValue(const BlockRef& b, bool fej) {
   const int n = b.priorBlock().ambient_size;
-  if (fej && b.kind != BlockRef::Kind::kFeature) {
+  if (fej && b.kind == BlockRef::Kind::kFeature) {
+    const WindowFeature& f = features.at(b.id);
+    if (f.block_lin) return *f.block_lin;
+  } else if (fej) {
     const WindowFrame& f = frames.at(b.id);
     if (b.kind == BlockRef::Kind::kPose && f.pose_lin) return *f.pose_lin;
     if (b.kind == BlockRef::Kind::kSpeedBias && f.speed_bias_lin) return *f.speed_bias_lin;
@@ -66,6 +69,9 @@ void WindowState::setLinearizationPoint(const BlockRef& b, const Eigen::VectorXd
   } else if (b.kind == BlockRef::Kind::kSpeedBias) {
     auto& f = frames.at(b.id);
     if (!f.speed_bias_lin) f.speed_bias_lin = Vector9(x_lin);
+  } else {
+    auto& f = features.at(b.id);
+    if (!f.block_lin) f.block_lin = Eigen::Vector3d(x_lin);
   }
 }
 

@@ -50,12 +50,16 @@ struct WindowFeature {
   double block[3];
   bool is_range_feature = false;
   double range = 0.0;  // LRF range of a range feature at its anchor (creation) frame
-  // Re-anchored after its first anchor left: the range factor went into the prior with it.
-  bool reanchored = false;
+  // Its anchor moved once its first anchor left: the range factor, measured from the first
+  // anchor's camera, is in the prior since.
+  bool range_in_prior = false;
   // A range feature whose creation image carried no observation of it (the front-end's
   // look-ahead): its anchor bearing is the LRF beam's, constrained with the pixel σ.
   bool bearing_from_beam = false;
   Eigen::Vector2d anchor_uv = Eigen::Vector2d::Zero();
+  // The first-estimate linearization point of (α, β, ρ) in the current anchor, once the
+  // feature belongs to a prior; a change of anchor maps it with the point.
+  std::optional<Eigen::Vector3d> block_lin;
 };
 
 // A parameter block of the window, by what it is.

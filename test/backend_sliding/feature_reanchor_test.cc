@@ -1,7 +1,9 @@
 #include "backend_sliding/feature_reanchor.h"
 
+#include <ceres/covariance.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <set>
 
@@ -11,8 +13,10 @@
 #include "factors/anchored_inverse_depth.h"
 #include "test/backend_sliding/sliding_test_support.h"
 
-// A feature whose anchor keyframe is marginalized continues at its next keyframe: the same
-// world point, a new (α, β, ρ), and factors on its remaining observations.
+// A feature whose anchor keyframe is marginalized keeps its block, anchored at its next
+// keyframe: the same world point, a new (α, β, ρ), a prior on it holding what the leaving
+// state knew of it (its observation there, its range), and factors on its remaining
+// observations.
 namespace sirvio {
 namespace {
 
@@ -26,7 +30,7 @@ struct Recorded {
   WindowState window;
   ImuLinks links;
   std::map<uint64_t, std::set<uint64_t>> range_feature_anchors;  // track → anchors seen
-  double reanchored_diagnostic = 0.0;
+  double moved_diagnostic = 0.0;
 };
 
 Recorded runLowFlight(const SlidingOptions& options, const SensorOptions& sensors) {
@@ -43,7 +47,7 @@ Recorded runLowFlight(const SlidingOptions& options, const SensorOptions& sensor
     for (const auto& [track, f] : SlidingWindowAccess::window(estimator).features)
       if (f.is_range_feature) out.range_feature_anchors[track].insert(f.anchor);
     for (const auto& [name, value] : estimator.lastFrameDiagnostics())
-      if (name == "reanchored_features") out.reanchored_diagnostic += value;
+      if (name == "moved_features") out.moved_diagnostic += value;
   };
   test::run(stream, estimator, hooks);
   EXPECT_FALSE(estimator.status().diverged()) << estimator.status().reason;
@@ -52,11 +56,32 @@ Recorded runLowFlight(const SlidingOptions& options, const SensorOptions& sensor
   return out;
 }
 
+// σ_ρ / ρ of every window feature, from the window's whole information (prior included).
+std::map<uint64_t, double> relativeRhoSigmas(WindowState& w, const ImuLinks& links,
+                                             const WindowFactorBuilder& builder) {
+  FactorCounts counts;
+  const auto factors = builder.build(w, links, &counts);
+  auto problem = builder.problem(w, factors);
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  ceres::Covariance covariance(co);
+  std::vector<std::pair<const double*, const double*>> blocks;
+  for (const auto& [track, f] : w.features) blocks.emplace_back(f.block, f.block);
+  std::map<uint64_t, double> out;
+  if (!covariance.Compute(blocks, problem.get())) return out;
+  for (const auto& [track, f] : w.features) {
+    double c[9];
+    covariance.GetCovarianceBlock(f.block, f.block, c);
+    out[track] = std::sqrt(c[8]) / f.block[2];
+  }
+  return out;
+}
+
 TEST(FeatureReanchor, AFeatureWhoseAnchorLeavesKeepsItsWorldPointAndItsFactors) {
   const SensorOptions sensors;
   const Eigen::Isometry3d& T_IC = sensors.camera.T_IC;
   SlidingOptions options = test::testOptions();
-  options.reanchor_features = true;
+  ASSERT_TRUE(options.keep_tracked_features);  // the default
   Recorded run = runLowFlight(options, sensors);
   WindowState& w = run.window;
   const uint64_t oldest = w.frames.begin()->first;
@@ -74,7 +99,7 @@ TEST(FeatureReanchor, AFeatureWhoseAnchorLeavesKeepsItsWorldPointAndItsFactors) 
   FactorCounts counts;
   const MarginalizationReport report =
       marginalizeOldest(w, run.links, builder.build(w, run.links, &counts), options, T_IC);
-  EXPECT_EQ(report.reanchored, static_cast<int>(before.size()));
+  EXPECT_EQ(report.moved, static_cast<int>(before.size()));
   EXPECT_FALSE(w.frames.count(oldest));
 
   const auto factors = builder.build(w, run.links, &counts);
@@ -82,7 +107,6 @@ TEST(FeatureReanchor, AFeatureWhoseAnchorLeavesKeepsItsWorldPointAndItsFactors) 
     SCOPED_TRACE(track);
     ASSERT_TRUE(w.features.count(track));
     const WindowFeature& f = w.features.at(track);
-    EXPECT_TRUE(f.reanchored);
     EXPECT_FALSE(w.retired_tracks.count(track));
     // Its new anchor is the oldest remaining keyframe that sees it.
     for (const auto& [id, frame] : w.frames) {
@@ -97,7 +121,14 @@ TEST(FeatureReanchor, AFeatureWhoseAnchorLeavesKeepsItsWorldPointAndItsFactors) 
     EXPECT_GT((Eigen::Map<const Eigen::Vector3d>(f.block) -
                Eigen::Map<const Eigen::Vector3d>(old.block)).norm(),
               1e-6);
-    // It still has factors: its anchor observation and ≥ 1 reprojection, no range factor.
+    // It is in the new prior, with a linearization point in its new anchor.
+    EXPECT_NE(std::find(w.prior->blocks.begin(), w.prior->blocks.end(),
+                        BlockRef::feature(track)),
+              w.prior->blocks.end());
+    EXPECT_TRUE(f.block_lin.has_value());
+    EXPECT_EQ(f.range_in_prior, f.is_range_feature);
+    // It still has factors: its anchor observation and ≥ 1 reprojection, no range factor
+    // (the range, measured from the leaving camera, is in the prior).
     int anchor_factors = 0, reprojections = 0, range = 0;
     for (const WindowFactor& wf : factors) {
       if (std::find(wf.blocks.begin(), wf.blocks.end(), BlockRef::feature(track)) ==
@@ -112,32 +143,58 @@ TEST(FeatureReanchor, AFeatureWhoseAnchorLeavesKeepsItsWorldPointAndItsFactors) 
     EXPECT_EQ(range, 0);
   }
 
-  // Without re-anchoring the same features retire.
+  // Without keep_tracked_features the same features are eliminated and retire.
   SlidingOptions off = options;
-  off.reanchor_features = false;
+  off.keep_tracked_features = false;
   WindowState w_off = untouched;
   const MarginalizationReport r_off =
       marginalizeOldest(w_off, links_copy, builder.build(w_off, links_copy, &counts), off, T_IC);
-  EXPECT_EQ(r_off.reanchored, 0);
-  EXPECT_EQ(r_off.features, report.features);
+  EXPECT_EQ(r_off.moved, 0);
+  EXPECT_EQ(r_off.features, report.features + report.moved);
   for (const auto& [track, p] : before) {
     EXPECT_FALSE(w_off.features.count(track));
     EXPECT_TRUE(w_off.retired_tracks.count(track));
   }
 }
 
-TEST(FeatureReanchor, RangeFeaturesOutliveTheirCreationKeyframe) {
+// A range feature whose creation keyframe has left still holds its depth to the LRF's
+// precision: the range information went into the prior on its block, not away with it.
+TEST(FeatureReanchor, RangeFeaturesKeepTheirDepthAfterTheirCreationKeyframe) {
   const SensorOptions sensors;
   SlidingOptions options = test::testOptions();
-  options.reanchor_features = true;
-  const Recorded run = runLowFlight(options, sensors);
-  EXPECT_GT(run.reanchored_diagnostic, 0.0);
-  int moved = 0;
-  for (const auto& [track, anchors] : run.range_feature_anchors) moved += anchors.size() >= 2;
-  std::printf("re-anchored features over the run %.0f, range features with >= 2 anchors %d "
-              "of %zu\n",
-              run.reanchored_diagnostic, moved, run.range_feature_anchors.size());
-  EXPECT_GE(moved, 1);
+  Recorded run = runLowFlight(options, sensors);
+  EXPECT_GT(run.moved_diagnostic, 0.0);
+  const WindowFactorBuilder builder(options, sensors);
+  const auto rel_sigma = relativeRhoSigmas(run.window, run.links, builder);
+  ASSERT_FALSE(rel_sigma.empty());
+  std::vector<double> ordinary;
+  double worst_range = 0.0;
+  int moved_range_features = 0;
+  for (const auto& [track, f] : run.window.features) {
+    if (!f.is_range_feature) {
+      ordinary.push_back(rel_sigma.at(track));
+      continue;
+    }
+    if (!f.range_in_prior) continue;
+    ++moved_range_features;
+    // Against what its range alone says of its depth, σ_r / r.
+    worst_range = std::max(worst_range, rel_sigma.at(track) / (sensors.lrf.sigma / f.range));
+  }
+  ASSERT_FALSE(ordinary.empty());
+  std::nth_element(ordinary.begin(), ordinary.begin() + ordinary.size() / 2, ordinary.end());
+  const double median_ordinary = ordinary[ordinary.size() / 2];
+  std::printf("moved features over the run %.0f; range features moved %d, worst sigma_rho/rho "
+              "%.2f x sigma_r/r; ordinary features median sigma_rho/rho %.2e\n",
+              run.moved_diagnostic, moved_range_features, worst_range, median_ordinary);
+  ASSERT_GE(moved_range_features, 1);
+  int anchors = 0;
+  for (const auto& [track, a] : run.range_feature_anchors)
+    anchors = std::max(anchors, static_cast<int>(a.size()));
+  EXPECT_GE(anchors, 2);
+  // Measured 1.01 (seed 7): the depth is the LRF's. Had the range left with the keyframe,
+  // parallax alone would give about the ordinary features' 8.8e-3, 3.5 times σ_r / r.
+  EXPECT_LT(worst_range, 1.5);
+  EXPECT_GT(median_ordinary, 2.0 * sensors.lrf.sigma / 400.0);
 }
 
 }  // namespace

@@ -114,13 +114,14 @@ void shiftLinearizationPoint(WindowState& s) {
       MarginalizationPrior::fromSquareRoot(p.blocks(), x_lin, p.jacobian(), p.r0()));
 }
 
-TEST(Marginalization, FixedLagNewestStateMatchesTheFullBatch) {
+// `keep`: the features anchored at a leaving state that are still tracked move their anchor
+// (an exact change of variable) instead of being eliminated; the batch is the same problem
+// either way, so both must agree with it.
+void checkFixedLagAgainstBatch(bool keep) {
   SensorOptions sensors;
   SlidingOptions options = test::testOptions();
   options.window_size = 100;  // nothing leaves while the window is recorded
-  // Exact equality to the batch holds for the Schur complement alone: a re-anchored feature
-  // reuses observations already in the prior (VINS-Mono's approximation).
-  options.reanchor_features = false;
+  options.keep_tracked_features = keep;
   options.keyframe_max_interval = 0.2;
   SlidingWindowEstimator estimator(options, sensors);
   sim::SimulationStream stream(test::lowFlight(2.5), sensors, 11);
@@ -174,7 +175,14 @@ TEST(Marginalization, FixedLagNewestStateMatchesTheFullBatch) {
   std::printf("newest covariance relative difference: fixed-lag %.2e, no cross terms %.2e\n",
               rel, rel_cross);
   EXPECT_LT(rel, 1e-8);
-  EXPECT_GT(rel_cross, 0.1);
+  // 99% off when features are eliminated, 1.7% when kept (their blocks carry part of it).
+  EXPECT_GT(rel_cross, 1e-3);
+}
+
+TEST(Marginalization, FixedLagNewestStateMatchesTheFullBatch) { checkFixedLagAgainstBatch(false); }
+
+TEST(Marginalization, FixedLagWithMovedAnchorsMatchesTheFullBatch) {
+  checkFixedLagAgainstBatch(true);
 }
 
 }  // namespace

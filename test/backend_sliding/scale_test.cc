@@ -62,14 +62,14 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
   // of parallax, and the larger feature budget (40) the information to hold the scale
   // against the attitude-driven velocity drift (docs/sliding_window.md, "Limits").
   // Measuring knobs, without editing: SLIDING_SCALE_DEFAULTS=1 keeps the default keyframe
-  // interval and feature budget, SLIDING_SCALE_REANCHOR=0 retires features with their
+  // interval and feature budget, SLIDING_SCALE_KEEP=0 retires features with their
   // anchor, and a seed no test uses can be tried with SLIDING_SCALE_SEED=2.
   if (!std::getenv("SLIDING_SCALE_DEFAULTS")) {
     options.keyframe_max_interval = 2.0;
     options.max_features = 40;
   }
-  if (const char* reanchor = std::getenv("SLIDING_SCALE_REANCHOR"))
-    options.reanchor_features = std::string(reanchor) != "0";
+  if (const char* keep = std::getenv("SLIDING_SCALE_KEEP"))
+    options.keep_tracked_features = std::string(keep) != "0";
   if (const char* seed_env = std::getenv("SLIDING_SCALE_SEED"))
     seed = std::strtoull(seed_env, nullptr, 10);
   SlidingWindowEstimator estimator(options, sensors);

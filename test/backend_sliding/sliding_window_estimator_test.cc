@@ -20,7 +20,7 @@ TEST(SlidingWindowEstimator, NoiseFreeRunConvergesToTheTruth) {
     sim::SimulationStream stream(test::noiseFree(test::lowFlight(8.0)), sensors, 3);
     double worst_p = 0.0, worst_v = 0.0, worst_theta = 0.0;
     int frames = 0;
-    double max_range = 0.0;
+    double max_range = 0.0, moved = 0.0;
     test::RunHooks hooks;
     hooks.prior_covariance = PriorSigmas{}.covariance();
     hooks.make_prior = [](const NavState& truth) { return truth; };
@@ -32,6 +32,7 @@ TEST(SlidingWindowEstimator, NoiseFreeRunConvergesToTheTruth) {
       ++frames;
       for (const auto& [name, value] : estimator.lastFrameDiagnostics())
         if (name == "range_features") max_range = std::max(max_range, value);
+        else if (name == "moved_features") moved += value;
     };
     test::run(stream, estimator, hooks);
     SCOPED_TRACE(mode);
@@ -40,6 +41,9 @@ TEST(SlidingWindowEstimator, NoiseFreeRunConvergesToTheTruth) {
     EXPECT_LT(worst_p, 1e-6);
     EXPECT_LT(worst_v, 1e-7);
     EXPECT_LT(worst_theta, 1e-9);
+    // Features moved their anchor as their keyframes left (keep_tracked_features), and the
+    // estimate stayed on the truth through it.
+    EXPECT_GT(moved, 0.0);
     const auto d = estimator.lastFrameDiagnostics();
     for (const auto& [name, value] : d) std::cout << name << "=" << value << " ";
     std::cout << "max range features " << max_range << "\n";
