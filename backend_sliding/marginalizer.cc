@@ -64,6 +64,9 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
   // then no longer does (it stays in the window, re-expressed by the builder), while its
   // observation in x_0, its range factor and any prior on it do (they read x_0's camera).
   auto foldedIn = [&](const WindowFactor& f) {
+    // The window has one prior: the new one replaces it, so it always goes in (a part of it
+    // that does not touch x_0 passes through the elimination unchanged).
+    if (f.type == WindowFactor::Type::kPrior) return true;
     if (!touchesMoved(f)) return touches(f, marg);
     std::set<BlockRef> others = marg;
     others.erase(BlockRef::pose(oldest));
@@ -79,6 +82,10 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
 
   // The factors to fold in, and their blocks at the linearization values.
   std::vector<const WindowFactor*> selected;
+  if (window.prior && std::none_of(factors.begin(), factors.end(), [](const WindowFactor& f) {
+        return f.type == WindowFactor::Type::kPrior;
+      }))
+    throw Error("marginalization: the factor list lacks the window's prior");
   for (const WindowFactor& f : factors) {
     if (!foldedIn(f)) continue;
     // The newest frame, when it is no keyframe, leaves the window without a prior: a factor

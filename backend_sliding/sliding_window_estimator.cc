@@ -325,6 +325,13 @@ InputStatus SlidingWindowEstimator::Impl::addFrame(const FrameTracks& tracks) {
   int marginalized = 0, moved = 0, prior_rank = window_.prior ? window_.prior->prior->numResiduals() : 0;
   while (window_.numKeyframes() > options_.window_size) {
     try {
+      // After a first marginalization in this frame (a promotion added keyframes), the
+      // factors name blocks that are gone: rebuild them on the window as it is now, or the
+      // next prior would lose the current one (and with it the gauge).
+      if (factors_.empty()) {
+        FactorCounts counts;
+        factors_ = builder_.build(window_, links_, &counts);
+      }
       const MarginalizationReport r =
           marginalizeOldest(window_, links_, factors_, options_, sensors_.camera.T_IC);
       marginalized += r.features;

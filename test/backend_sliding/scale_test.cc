@@ -20,6 +20,7 @@ namespace {
 
 struct ScaleRun {
   double prior_scale_sigma = 0.0;  // σ of a relative scale change under the final prior
+  double prior_yaw_sigma = 0.0;    // σ of a global yaw under the final prior
   std::map<int, double> v_error;   // |δv| averaged over each whole second, m/s
   std::map<int, double> vx_error;  // |δv_x| (along the flight, the paper's metric), m/s
   double initial_v_error = 0.0;
@@ -28,7 +29,7 @@ struct ScaleRun {
 
 // The information the window's marginalization prior holds on scale: along the tangent
 // direction of a relative scale change ε of the window (δp_i = ε (p_i − p_0), δv_i = ε v_i,
-// nothing else), σ_ε = 1 / ‖J d‖. A prior that had locked in the wrong scale (DM-VIO) would
+// δρ_f = −ε ρ_f for the features the prior touches, nothing else), σ_ε = 1 / ‖J d‖. A prior that had locked in the wrong scale (DM-VIO) would
 // show a small σ_ε without any range information.
 double priorScaleSigma(const WindowState& w) {
   if (!w.prior) return INFINITY;
@@ -42,12 +43,39 @@ double priorScaleSigma(const WindowState& w) {
       d.segment<3>(offset) = w.frames.at(b.id).navState().p_WI - p0;
     else if (b.kind == BlockRef::Kind::kSpeedBias)
       d.segment<3>(offset) = w.frames.at(b.id).navState().v_WI;
+    else  // a feature: the point in its anchor camera scales with the window, ρ by 1/(1+ε)
+      d[offset + 2] = -w.features.at(b.id).block[2];
     offset += b.priorBlock().tangentSize();
   }
   return 1.0 / (prior.jacobian() * d).norm();
 }
 
-ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duration) {
+// `reveal_at` > 0: DM-VIO's scenario, range features hidden (given as ordinary tracks) until
+// then, with no cap on the simulator's live range features so that new ones keep coming.
+// The same for a global yaw ψ about the vertical through p_0, VIO's other gauge: δθ_i = ψ
+// R_iᵀ e_z (right perturbation), δp_i = ψ e_z × (p_i − p_0), δv_i = ψ e_z × v_i.
+double priorYawSigma(const WindowState& w) {
+  if (!w.prior) return INFINITY;
+  const MarginalizationPrior& prior = *w.prior->prior;
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(prior.tangentSize());
+  const Eigen::Vector3d p0 = w.frames.begin()->second.navState().p_WI, e_z = Eigen::Vector3d::UnitZ();
+  int offset = 0;
+  for (size_t k = 0; k < w.prior->blocks.size(); ++k) {
+    const BlockRef& b = w.prior->blocks[k];
+    if (b.kind == BlockRef::Kind::kPose) {
+      const NavState s = w.frames.at(b.id).navState();
+      d.segment<3>(offset) = e_z.cross(s.p_WI - p0);
+      d.segment<3>(offset + 3) = s.q_WI.toRotationMatrix().transpose() * e_z;
+    } else if (b.kind == BlockRef::Kind::kSpeedBias) {
+      d.segment<3>(offset) = e_z.cross(w.frames.at(b.id).navState().v_WI);
+    }
+    offset += b.priorBlock().tangentSize();
+  }
+  return 1.0 / (prior.jacobian() * d).norm();
+}
+
+ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duration,
+                      double reveal_at = 0.0) {
   const ConfigFile config =
       ConfigFile::load(std::string(SIRVIO_SOURCE_DIR) + "/config/scale_test.yaml");
   sim::SimOptions sim_options;
@@ -56,6 +84,7 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
   config.read("sensors", sensors);
   sim_options.mode = "features";
   sim_options.duration = duration;
+  if (reveal_at > 0.0) sim_options.features.max_range_features = 0;
   SlidingOptions options = test::testOptions();
   options.lrf_mode = lrf_mode;
   // At 12 km and 50 m/s the image moves 1.3 px/s: keyframes 2 s apart give the window 27 px
@@ -98,9 +127,21 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
     sum_x += std::abs(est.state.v_WI.x() - truth.v_WI.x());
     ++n_x;
   };
+  if (reveal_at > 0.0)
+    hooks.filter = [&](FrameTracks* f) {
+      if (f->t >= reveal_at) return;
+      for (Observation& o : f->obs) {
+        o.is_range_feature = false;
+        o.range = 0.0;
+      }
+    };
   test::run(stream, estimator, hooks);
+  if (estimator.status().diverged())
+    std::printf("diverged at %.2f s: %s\n", estimator.status().t,
+                estimator.status().reason.c_str());
   out.diverged = estimator.status().diverged();
   out.prior_scale_sigma = priorScaleSigma(SlidingWindowAccess::window(estimator));
+  out.prior_yaw_sigma = priorYawSigma(SlidingWindowAccess::window(estimator));
   for (const auto& [s, v] : sums) out.v_error[s] = v.first / v.second;
   for (const auto& [s, v] : sums_x) out.vx_error[s] = v.first / v.second;
   std::printf("%s seed %llu, mean |dv| per second:", lrf_mode.c_str(),
@@ -140,6 +181,20 @@ TEST(SlidingScaleTest, RangeFeaturesRecoverTheScaleWithin60s) {
   // The prior now holds the scale the range features measured.
   std::printf("prior scale sigma with range features: %.4f\n", run.prior_scale_sigma);
   EXPECT_LT(run.prior_scale_sigma, 0.05);
+}
+
+// DM-VIO's scenario: 30 s at the wrong scale marginalized into the prior, then range
+// features. The reveal promotes their creation frames, so several states leave in one frame;
+// each marginalization must carry the prior on (it once lost it, and with it the yaw gauge:
+// a rank-deficient divergence at 30.1 s).
+TEST(SlidingScaleTest, RangeFeaturesRevealedAfter30sCorrectTheScale) {
+  const ScaleRun run = runScaleTest("range_feature", 1, 45.0, 30.0);
+  ASSERT_FALSE(run.diverged);
+  EXPECT_GT(meanError(run, 10, 30), 0.5 * run.initial_v_error);
+  EXPECT_LT(meanError(run, 35, 45), 0.3 * run.initial_v_error);
+  // The yaw, unobservable in VIO, is still held by the initial prior's 0.01 rad.
+  std::printf("prior yaw sigma after the reveal: %.4f\n", run.prior_yaw_sigma);
+  EXPECT_LT(run.prior_yaw_sigma, 0.02);
 }
 
 TEST(SlidingScaleTest, WithoutTheLrfTheScaleErrorStaysAndThePriorDoesNotLockIt) {
