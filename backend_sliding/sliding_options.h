@@ -36,15 +36,19 @@ struct SlidingOptions {
   // so by default the iteration count alone bounds a solve and the same input gives the
   // same numbers.
   double max_solver_time = 0.0;
-  std::string linear_solver = "sparse_normal_cholesky";  // sparse_normal_cholesky | sparse_schur
+  // sparse_schur | sparse_normal_cholesky; Schur measured faster at K = 10 with 15 features
+  // (bench/sliding_bench, docs/sliding_window.md).
+  std::string linear_solver = "sparse_schur";
   int num_threads = 1;
 
   // Marginalization.
   bool first_estimate_jacobians = true;  // linearize marginalized factors at the prior's x_lin
   // A still-tracked feature whose anchor leaves keeps its block, anchored at the next
   // keyframe that sees it, with the information of the leaving state's factors in the prior
-  // (OpenVINS, Basalt); off, it is marginalized with the state and retires.
-  bool keep_tracked_features = true;
+  // (OpenVINS, Basalt); off, it is marginalized with the state and retires. Off by default:
+  // without the LRF the prior then gains scale information it cannot have (σ_ε 0.026
+  // against 0.13 when retiring, docs/sliding_window.md, "Limits").
+  bool keep_tracked_features = false;
   // Relative pivot of the column-scaled QR below which a marginalized direction counts as
   // unobserved. Small: at 12 km the global position's information is 1e-8 of a pose
   // column's, and it must survive.

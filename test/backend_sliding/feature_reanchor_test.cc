@@ -81,7 +81,7 @@ TEST(FeatureReanchor, AFeatureWhoseAnchorLeavesKeepsItsWorldPointAndItsFactors) 
   const SensorOptions sensors;
   const Eigen::Isometry3d& T_IC = sensors.camera.T_IC;
   SlidingOptions options = test::testOptions();
-  ASSERT_TRUE(options.keep_tracked_features);  // the default
+  options.keep_tracked_features = true;
   Recorded run = runLowFlight(options, sensors);
   WindowState& w = run.window;
   const uint64_t oldest = w.frames.begin()->first;
@@ -162,6 +162,7 @@ TEST(FeatureReanchor, AFeatureWhoseAnchorLeavesKeepsItsWorldPointAndItsFactors) 
 TEST(FeatureReanchor, RangeFeaturesKeepTheirDepthAfterTheirCreationKeyframe) {
   const SensorOptions sensors;
   SlidingOptions options = test::testOptions();
+  options.keep_tracked_features = true;
   Recorded run = runLowFlight(options, sensors);
   EXPECT_GT(run.moved_diagnostic, 0.0);
   const WindowFactorBuilder builder(options, sensors);

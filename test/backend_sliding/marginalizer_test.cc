@@ -161,7 +161,10 @@ void checkFixedLagAgainstBatch(bool keep) {
               "marginalized 0.2 mm / 0.01 mrad off the optimum %.2e %.2e %.2e\n",
               e_ok[0], e_ok[1], e_ok[2], e_cross[0], e_cross[1], e_cross[2], e_shift[0],
               e_shift[1], e_shift[2], e_off[0], e_off[1], e_off[2]);
-  const Eigen::Vector3d tol(1e-8, 1e-8, 1e-9);
+  // The two solves stop at rounding level, which depends on where they start: 4.2e-9 m when
+  // the window was recorded with normal Cholesky, 4.2e-8 m with Schur (the default). A
+  // wrong linearization point misses by centimetres.
+  const Eigen::Vector3d tol(1e-7, 1e-8, 1e-9);
   for (int k = 0; k < 3; ++k) EXPECT_LT(e_ok[k], tol[k]);
   // A prior at a wrong linearization point moves the estimate.
   EXPECT_GT(e_shift[0], 1e-3);

@@ -16,6 +16,7 @@ TEST(SlidingWindowEstimator, NoiseFreeRunConvergesToTheTruth) {
   for (const std::string mode : {"range_feature", "none", "facet"}) {
     SlidingOptions options = test::testOptions();
     options.lrf_mode = mode;
+    options.keep_tracked_features = true;  // the change of anchor must keep the truth too
     SlidingWindowEstimator estimator(options, sensors);
     sim::SimulationStream stream(test::noiseFree(test::lowFlight(8.0)), sensors, 3);
     double worst_p = 0.0, worst_v = 0.0, worst_theta = 0.0;
@@ -41,8 +42,8 @@ TEST(SlidingWindowEstimator, NoiseFreeRunConvergesToTheTruth) {
     EXPECT_LT(worst_p, 1e-6);
     EXPECT_LT(worst_v, 1e-7);
     EXPECT_LT(worst_theta, 1e-9);
-    // Features moved their anchor as their keyframes left (keep_tracked_features), and the
-    // estimate stayed on the truth through it.
+    // Features moved their anchor as their keyframes left, and the estimate stayed on the
+    // truth through it.
     EXPECT_GT(moved, 0.0);
     const auto d = estimator.lastFrameDiagnostics();
     for (const auto& [name, value] : d) std::cout << name << "=" << value << " ";
