@@ -1,5 +1,6 @@
 #include "backend_ekf/clone_window.h"
 
+#include <cmath>
 #include <vector>
 
 #include "core/so3.h"
@@ -54,6 +55,19 @@ int trimWindow(EkfState* state, int n_poses_max, const Eigen::Isometry3d& T_IC) 
     state->removeClone(oldest.t_ns);
   }
   return reanchored;
+}
+
+const CloneBlock* cloneImagesBack(const EkfState& state, int64_t t_ns, int images_back,
+                                  double rate_hz) {
+  const double period_ns = 1e9 / rate_hz;
+  const double target_ns = static_cast<double>(t_ns) - images_back * period_ns;
+  const CloneBlock* best = nullptr;
+  double best_gap = 0.5 * period_ns;
+  for (const auto& [stamp, c] : state.clones()) {
+    const double gap = std::abs(static_cast<double>(stamp) - target_ns);
+    if (gap < best_gap) best_gap = gap, best = &c;
+  }
+  return best;
 }
 
 }  // namespace sirvio

@@ -31,4 +31,12 @@ Reanchored reanchorFeature(const InverseDepthFeature& f, const Eigen::Isometry3d
 // the number of features re-anchored.
 int trimWindow(EkfState* state, int n_poses_max, const Eigen::Isometry3d& T_IC);
 
+// The clone of the image `images_back` images before the one at t_ns (a range feature's
+// creation image, track_length − 1 back): the clone whose stamp is nearest to
+// t − images_back / rate_hz, if it lies within half an image period of it; else nullptr.
+// By time, not by counting clones, so that images the estimator refused (no clone) or never
+// received in between do not shift the anchor.
+const CloneBlock* cloneImagesBack(const EkfState& state, int64_t t_ns, int images_back,
+                                  double rate_hz);
+
 }  // namespace sirvio

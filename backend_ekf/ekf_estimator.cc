@@ -5,17 +5,18 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <deque>
 #include <limits>
 #include <set>
 
 #include "backend_ekf/chi2.h"
 #include "backend_ekf/clone_window.h"
 #include "backend_ekf/ekf_state.h"
+#include "backend_ekf/feature_bounds.h"
 #include "backend_ekf/feature_init.h"
 #include "backend_ekf/imu_propagator.h"
 #include "backend_ekf/range_update.h"
 #include "backend_ekf/slam_update.h"
+#include "core/error.h"
 #include "core/lrf_beam.h"
 #include "core/time.h"
 #include "factors/reprojection_factor.h"
@@ -32,7 +33,7 @@ struct FrameCounts {
   double facet_accepted = 0, facet_gated = 0, facet_no_triangle = 0, facet_invalid = 0;
   double facet_predicted_range = kNaN, facet_measured_range = kNaN, facet_planarity_error = kNaN;
   double features_initialized = 0, range_features_initialized = 0, range_features_missed = 0;
-  double features_reanchored = 0;
+  double features_reanchored = 0, features_dropped = 0;
   double slam_features = 0, range_features = 0, clones = 0, ms = 0;
 
   FrameDiagnostics list(double t) const {
@@ -51,6 +52,7 @@ struct FrameCounts {
             {"range_features_initialized", range_features_initialized},
             {"range_features_missed", range_features_missed},
             {"features_reanchored", features_reanchored},
+            {"features_dropped", features_dropped},
             {"slam_features", slam_features},
             {"range_features", range_features},
             {"clones", clones},
@@ -74,7 +76,9 @@ struct EkfEstimator::Impl {
   StateEstimate estimate;
   std::optional<ImuSample> last_imu;
   int64_t last_frame_ns = std::numeric_limits<int64_t>::min();
-  std::deque<int64_t> frame_ns;  // accepted frames, newest last (range-feature anchors)
+  // Tracks whose feature was dropped: never initialized again (a range feature would reuse
+  // its one range reading, and a track that failed once is likely an outlier).
+  std::set<uint64_t> dropped_tracks;
   FrameDiagnostics diagnostics;
   PlanarityHook planarity_hook;
 
@@ -88,6 +92,9 @@ struct EkfEstimator::Impl {
                  : d == "lrf_plane" ? DepthPrior::Kind::kLrfPlane
                                     : DepthPrior::Kind::kConstant;
     diagnostics = FrameCounts{}.list(kNaN);
+    if (!(o.min_rho < o.max_rho))
+      throw Error("ekf: min_rho (" + std::to_string(o.min_rho) + ") must be below max_rho (" +
+                  std::to_string(o.max_rho) + ")");
   }
 
   InputStatus refuse(const std::string& why) {
@@ -131,6 +138,15 @@ struct EkfEstimator::Impl {
     return worst;
   }
 
+  // Removes a SLAM feature the filter can no longer represent (docs/ekf.md, "Divergence and
+  // dropped features"): a per-feature failure, not the filter's.
+  void dropFeature(uint64_t id, const std::string& why, double t, FrameCounts* c) {
+    LOG(WARNING) << "EkfEstimator: t = " << t << ": feature " << id << " dropped: " << why;
+    state.removeFeature(id);
+    dropped_tracks.insert(id);
+    ++c->features_dropped;
+  }
+
   void processFrame(const FrameTracks& frame, int64_t ns, FrameCounts* c);
 };
 
@@ -146,7 +162,7 @@ void EkfEstimator::initialize(const InitialState& prior) {
   m.status = EstimatorStatus{EstimatorStatus::Code::kRunning, "", 0.0};
   m.last_imu.reset();
   m.last_frame_ns = std::numeric_limits<int64_t>::min();
-  m.frame_ns.clear();
+  m.dropped_tracks.clear();
   m.snapshot();
 }
 
@@ -223,8 +239,6 @@ InputStatus EkfEstimator::addFrame(const FrameTracks& frame) {
 void EkfEstimator::Impl::processFrame(const FrameTracks& frame, int64_t ns, FrameCounts* c) {
   const Eigen::Isometry3d& T_IC = sensors.camera.T_IC;
   state.addClone(ns);
-  frame_ns.push_back(ns);
-  while (static_cast<int>(frame_ns.size()) > options.n_poses_max + 1) frame_ns.pop_front();
 
   // Lost tracks leave the state (an EKF marginalizes by deleting rows and columns).
   std::set<uint64_t> seen;
@@ -242,12 +256,15 @@ void EkfEstimator::Impl::processFrame(const FrameTracks& frame, int64_t ns, Fram
   // frame's observation updates them below.
   if (range_features) {
     for (const Observation& o : mature.obs) {
-      if (!o.is_range_feature || state.feature(o.track_id)) continue;
-      const int back = o.track_length - 1;
-      if (back >= static_cast<int>(frame_ns.size()) || !state.clone(frame_ns[frame_ns.size() - 1 - back])) {
+      if (!o.is_range_feature || state.feature(o.track_id) || dropped_tracks.count(o.track_id))
+        continue;
+      const CloneBlock* creation =
+          cloneImagesBack(state, ns, o.track_length - 1, sensors.camera.rate_hz);
+      if (!creation) {
         ++c->range_features_missed;
         continue;
       }
+      const int64_t anchor = creation->t_ns;
       if (static_cast<int>(state.features().size()) >= max_features) {
         const std::optional<uint64_t> weakest = weakestOrdinary();
         if (!weakest) {
@@ -256,7 +273,6 @@ void EkfEstimator::Impl::processFrame(const FrameTracks& frame, int64_t ns, Fram
         }
         state.removeFeature(*weakest);
       }
-      const int64_t anchor = frame_ns[frame_ns.size() - 1 - back];
       if (initializeRangeFeature(&state, o.track_id, o.range, anchor, beam, sensors.lrf.sigma,
                                  sigma_z))
         ++c->range_features_initialized;
@@ -270,10 +286,13 @@ void EkfEstimator::Impl::processFrame(const FrameTracks& frame, int64_t ns, Fram
   c->slam_accepted = slam.accepted;
   c->slam_gated = slam.gated;
   c->slam_invalid = slam.invalid;
-  if (slam.invalid > 0) {
-    diverge(std::to_string(slam.invalid) + " SLAM feature(s) behind the camera", frame.t);
-    return;
-  }
+  for (uint64_t id : slam.invalid_ids) dropFeature(id, "behind the observing camera", frame.t, c);
+  const auto dropOutOfBounds = [&] {
+    for (const OutOfBoundsFeature& f :
+         featuresOutOfBounds(state, ns, T_IC, options.min_rho, options.max_rho))
+      dropFeature(f.track_id, f.reason, frame.t, c);
+  };
+  dropOutOfBounds();
 
   if (options.lrf_mode == "facet" && frame.range) {
     const FacetUpdateResult f =
@@ -292,13 +311,7 @@ void EkfEstimator::Impl::processFrame(const FrameTracks& frame, int64_t ns, Fram
     }
   }
 
-  for (const auto& [id, f] : state.features())
-    if (!(f.f.rho > options.min_rho)) {
-      diverge("feature " + std::to_string(id) + " behind its anchor (rho " +
-                  std::to_string(f.f.rho) + ")",
-              frame.t);
-      return;
-    }
+  dropOutOfBounds();
 
   // Ordinary features while slots are free, longest tracks first, anchored at this clone.
   DepthPrior prior;
@@ -312,7 +325,8 @@ void EkfEstimator::Impl::processFrame(const FrameTracks& frame, int64_t ns, Fram
   if (frame.range) prior.range = frame.range->range;
   std::vector<const Observation*> candidates;
   for (const Observation& o : mature.obs)
-    if (!state.feature(o.track_id) && !(range_features && o.is_range_feature))
+    if (!state.feature(o.track_id) && !(range_features && o.is_range_feature) &&
+        !dropped_tracks.count(o.track_id))
       candidates.push_back(&o);
   std::stable_sort(candidates.begin(), candidates.end(),
                    [](const Observation* a, const Observation* b) {

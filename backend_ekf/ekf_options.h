@@ -26,7 +26,9 @@ struct EkfOptions {
   double chi2_probability = 0.95;  // per-feature and facet χ² gate
   int iekf_iter = 1;               // iterated EKF iterations per update (1: plain EKF)
   double max_imu_gap = 0.1;        // s; a longer interval between IMU samples is refused
-  double min_rho = 1e-6;           // 1/m; an updated feature at or below it is behind its anchor
+  // 1/m; a SLAM feature whose updated ρ leaves [min_rho, max_rho] is dropped from the state
+  double min_rho = 1e-6;  // at or below it the point is at infinity or behind its anchor
+  double max_rho = 10.0;  // closer than 0.1 m to its anchor camera is not a scene point
 
   template <class V>
   void visit(V& v) {
@@ -50,7 +52,10 @@ struct EkfOptions {
             Check{0.0, 1.0, true, true, {}});
     v.field("iekf_iter", iekf_iter, "iterated EKF iterations (1: EKF)", Check::atLeast(1));
     v.field("max_imu_gap", max_imu_gap, "s, longest IMU interval bridged", Check::positive());
-    v.field("min_rho", min_rho, "1/m, smallest valid inverse depth", Check::positive());
+    v.field("min_rho", min_rho, "1/m, smallest valid inverse depth (smaller: feature dropped)",
+            Check::positive());
+    v.field("max_rho", max_rho, "1/m, largest valid inverse depth (larger: feature dropped)",
+            Check::positive());
   }
 
   // The depth initialization in effect: depth_init, or the paper's choice for lrf_mode.

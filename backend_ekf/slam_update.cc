@@ -45,6 +45,7 @@ SlamUpdateResult slamUpdate(EkfState* state, const std::vector<Observation>& obs
     Eigen::Matrix<double, 2, Eigen::Dynamic> H;
     if (!reprojectionRows(*state, o.track_id, o.uv, observer_ns, T_IC, sigma_z, &r, &H)) {
       ++result.invalid;
+      result.invalid_ids.push_back(o.track_id);
       continue;
     }
     // H P Hᵀ over the three blocks the rows touch (anchor, observer, feature).

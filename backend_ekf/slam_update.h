@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <vector>
 
 #include "backend_ekf/ekf_state.h"
@@ -17,6 +18,7 @@ struct SlamUpdateResult {
   int accepted = 0;
   int gated = 0;
   int invalid = 0;  // the model failed (point behind the camera or ρ < 0)
+  std::vector<uint64_t> invalid_ids;  // the features whose model failed, before the update
 };
 
 // The whitened 2×dim() rows of feature track_id's observation z in clone observer_ns.

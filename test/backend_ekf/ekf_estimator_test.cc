@@ -163,3 +163,102 @@ TEST(EkfEstimatorTest, ShortImuGapsAreBridged) {
 
 }  // namespace
 }  // namespace sirvio::test
+
+namespace sirvio::test {
+namespace {
+
+double sumOf(const FrameDiagnostics& d, const std::string& name) {
+  for (const auto& [k, v] : d)
+    if (k == name) return v;
+  ADD_FAILURE() << "no diagnostic " << name;
+  return 0.0;
+}
+
+// A feature whose inverse depth leaves [min_rho, max_rho] is a per-feature failure: it leaves
+// the state (counted in features_dropped) and the filter keeps running; the track is never
+// initialized again. With min_rho above every feature's ρ, each feature goes at its first
+// update.
+TEST(EkfEstimatorTest, FeaturesOutsideTheDepthBoundsAreDroppedNotDiverged) {
+  for (const bool tight : {false, true}) {
+    EkfOptions options;
+    if (tight) options.min_rho = 1.0;  // nothing in the scene is within 1 m
+    EkfEstimator ekf(options, sensors());
+    ekf.initialize(prior());
+    double dropped = 0, initialized = 0, last_features = 0;
+    for (const sim::SimEvent& e : recorded().events) {
+      if (e.kind == sim::SimEvent::Kind::kImu) ekf.addImu(e.imu);
+      if (e.kind != sim::SimEvent::Kind::kTracks) continue;
+      ASSERT_TRUE(ekf.addFrame(e.tracks).accepted);
+      const FrameDiagnostics d = ekf.lastFrameDiagnostics();
+      dropped += sumOf(d, "features_dropped");
+      initialized += sumOf(d, "features_initialized") + sumOf(d, "range_features_initialized");
+      last_features = sumOf(d, "slam_features");
+    }
+    EXPECT_EQ(ekf.status().code, EstimatorStatus::Code::kRunning) << ekf.status().reason;
+    if (!tight) {
+      EXPECT_EQ(dropped, 0.0);
+      continue;
+    }
+    EXPECT_GT(dropped, 5.0);
+    // Nearly every initialized feature leaves by the drop (a few by a lost track first).
+    EXPECT_GE(dropped, 0.95 * (initialized - last_features));
+    EXPECT_LE(dropped, initialized - last_features);
+  }
+}
+
+TEST(EkfEstimatorTest, BoundsOnTheInverseDepthMustBeOrdered) {
+  EkfOptions options;
+  options.min_rho = 2.0;
+  options.max_rho = 1.0;
+  EXPECT_THROW(EkfEstimator(options, sensors()), Error);
+}
+
+// The range feature's anchor is its creation image's clone, found by time: a refused image
+// between creation and maturity does not shift it, and when the creation image itself was
+// refused the feature is missed instead of anchored at a wrong clone.
+TEST(EkfEstimatorTest, RangeFeatureAnchorSurvivesARefusedImage) {
+  // The first range feature of the stream and the index of its creation frame.
+  const std::vector<sim::SimEvent>& events = recorded().events;
+  std::vector<size_t> frames;
+  for (size_t i = 0; i < events.size(); ++i)
+    if (events[i].kind == sim::SimEvent::Kind::kTracks) frames.push_back(i);
+  size_t creation = 0;
+  uint64_t id = 0;
+  for (size_t k = 1; k < frames.size() && !id; ++k)
+    for (const Observation& o : events[frames[k]].tracks.obs)
+      if (o.is_range_feature && o.track_length == 1) id = o.track_id, creation = k;
+  ASSERT_NE(id, 0u) << "no range feature in the first 3 s";
+  ASSERT_LT(creation + 9, frames.size());
+
+  for (const size_t refused : {creation + 4, creation}) {
+    EkfEstimator ekf(EkfOptions{}, sensors());
+    ekf.initialize(prior());
+    double initialized = 0, missed = 0;
+    for (size_t i = 0; i < events.size(); ++i) {
+      const sim::SimEvent& e = events[i];
+      if (e.kind == sim::SimEvent::Kind::kImu) ekf.addImu(e.imu);
+      if (e.kind != sim::SimEvent::Kind::kTracks) continue;
+      FrameTracks frame = e.tracks;
+      const bool refuse = i == frames[refused];
+      if (refuse) frame.obs.front().uv.x() = std::numeric_limits<double>::quiet_NaN();
+      ASSERT_EQ(ekf.addFrame(frame).accepted, !refuse);
+      if (refuse) continue;
+      const FrameDiagnostics d = ekf.lastFrameDiagnostics();
+      if (i == frames[creation + 9]) {
+        initialized = sumOf(d, "range_features_initialized");
+        missed = sumOf(d, "range_features_missed");
+      }
+    }
+    ASSERT_FALSE(ekf.status().diverged()) << ekf.status().reason;
+    if (refused == creation) {
+      EXPECT_EQ(initialized, 0.0);
+      EXPECT_EQ(missed, 1.0);
+    } else {
+      EXPECT_EQ(initialized, 1.0);
+      EXPECT_EQ(missed, 0.0);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace sirvio::test
