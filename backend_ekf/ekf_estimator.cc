@@ -86,7 +86,7 @@ struct EkfEstimator::Impl {
       : options(o), sensors(s), camera(s.camera.camera()), beam(s.lrf.T_CL) {
     sigma_z = normalizedSigma(s.camera.pixel_noise_sigma, camera.fx());
     gate2 = chi2Quantile(2, o.chi2_probability);
-    gate1 = chi2Quantile(1, o.chi2_probability);
+    gate1 = chi2Quantile(1, o.facet_chi2_probability);
     const std::string d = o.effectiveDepthInit();
     depth_kind = d == "pose_prior"  ? DepthPrior::Kind::kPosePrior
                  : d == "lrf_plane" ? DepthPrior::Kind::kLrfPlane

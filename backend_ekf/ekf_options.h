@@ -23,7 +23,14 @@ struct EkfOptions {
   // Civera 2008: σ_ρ = depth_sigma_ratio·ρ for planar initializations; 0.5 puts the 95%
   // region's far end (ρ − 2σ_ρ) at infinity.
   double depth_sigma_ratio = 0.5;
-  double chi2_probability = 0.95;  // per-feature and facet χ² gate
+  // Per-feature SLAM χ² gate. A gate is for outliers: at 0.95 it also rejects one inlier in
+  // 20, and those are the observations that disagree most with the current estimate, so the
+  // state stops moving while P keeps shrinking (docs/ekf.md, "Consistency": velocity NEES 13
+  // instead of 3 on the feature-level Monte Carlo).
+  double chi2_probability = 0.999;
+  // The range facet's 1-DOF gate: xVIO's 95 %, kept for the baseline (with a 20 % scale error
+  // it rejects every facet; the issue asks that this shows).
+  double facet_chi2_probability = 0.95;
   int iekf_iter = 1;               // iterated EKF iterations per update (1: plain EKF)
   double max_imu_gap = 0.1;        // s; a longer interval between IMU samples is refused
   // 1/m; a SLAM feature whose updated ρ leaves [min_rho, max_rho] is dropped from the state
@@ -48,8 +55,10 @@ struct EkfOptions {
     v.field("sigma_rho", sigma_rho, "1/m, constant depth initialization", Check::positive());
     v.field("depth_sigma_ratio", depth_sigma_ratio, "sigma_rho / rho of planar initializations",
             Check::positive());
-    v.field("chi2_probability", chi2_probability, "chi-square gate probability",
+    v.field("chi2_probability", chi2_probability, "SLAM update chi-square gate probability",
             Check{0.0, 1.0, true, true, {}});
+    v.field("facet_chi2_probability", facet_chi2_probability,
+            "range-facet chi-square gate probability (xVIO: 0.95)", Check{0.0, 1.0, true, true, {}});
     v.field("iekf_iter", iekf_iter, "iterated EKF iterations (1: EKF)", Check::atLeast(1));
     v.field("max_imu_gap", max_imu_gap, "s, longest IMU interval bridged", Check::positive());
     v.field("min_rho", min_rho, "1/m, smallest valid inverse depth (smaller: feature dropped)",

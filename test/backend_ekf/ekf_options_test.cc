@@ -19,7 +19,8 @@ TEST(EkfOptionsTest, DefaultsAreThePapers) {
   EXPECT_EQ(o.n_slam_features_max, 15);
   EXPECT_EQ(o.min_track_length, 10);
   EXPECT_EQ(o.iekf_iter, 1);
-  EXPECT_DOUBLE_EQ(o.chi2_probability, 0.95);
+  EXPECT_DOUBLE_EQ(o.chi2_probability, 0.999);
+  EXPECT_DOUBLE_EQ(o.facet_chi2_probability, 0.95);
   EXPECT_EQ(o.effectiveDepthInit(), "lrf_plane");
   EkfOptions none;
   none.lrf_mode = "none";

@@ -41,8 +41,10 @@ TEST(EkfScaleTest, RangeFeaturesRecoverTheScaleWithin60s) {
 }
 
 // Visual-only the scale is unobservable at constant velocity: the x-velocity error is not
-// removed. It does wander (the EKF gains spurious information along the unobservable
-// direction; docs/ekf.md, "Limits"), so the check is on its mean over the last 30 s.
+// removed as with range features. It does wander (the EKF gains spurious information along
+// the unobservable direction; docs/ekf.md, "Limits"): mean over 30-60 s 1.8, 7.7 and 1.1 m/s
+// on seeds 1-3, so the check is on that mean against 10 % of the initial error, where range
+// features end below 0.6 m/s.
 TEST(EkfScaleTest, VisualOnlyKeepsTheScaleError) {
   const EkfRun run = scaleRun("none", 1, 60.0);
   ASSERT_FALSE(run.status.diverged()) << run.status.reason;
@@ -54,8 +56,32 @@ TEST(EkfScaleTest, VisualOnlyKeepsTheScaleError) {
   ASSERT_GT(n, 0);
   std::printf("visual-only: |vx error| %.2f m/s at start, mean %.3f m/s over 30-60 s\n", v0,
               sum / n);
-  EXPECT_GT(sum / n, 0.25 * v0);
+  EXPECT_GT(sum / n, 0.1 * v0);
   EXPECT_EQ(run.sum("range_features_initialized"), 0.0);
+}
+
+// xVIO's range facet on the scale test with LRF-plane depth: it used to lose a feature to
+// ρ < 0 at 2.6 s (whole-filter divergence before features were dropped); with the SLAM gate
+// no longer rejecting 5 % of the inliers it keeps every feature (seeds 1-3), and the facet
+// (exact on this flat ground) brings the velocity error down. The facet gate's rejections
+// are counted.
+TEST(EkfScaleTest, FacetModeKeepsItsFeaturesAndRecoversTheScale) {
+  const EkfRun run = scaleRun("facet", 1, 60.0);
+  ASSERT_FALSE(run.status.diverged()) << run.status.reason;
+  const double v0 = std::abs(run.initial_v_error.x());
+  double sum = 0.0;
+  int n = 0;
+  for (const auto& s : run.samples)
+    if (s.t >= 30.0) sum += std::abs(s.v_error.x()), ++n;
+  ASSERT_GT(n, 0);
+  std::printf("facet: |vx error| %.2f m/s at start, mean %.3f m/s over 30-60 s, %.0f facet "
+              "updates accepted, %.0f gated, %.0f features dropped\n",
+              v0, sum / n, run.sum("facet_updates_accepted"), run.sum("facet_updates_gated"),
+              run.sum("features_dropped"));
+  EXPECT_EQ(run.sum("features_dropped"), 0.0);
+  EXPECT_GT(run.sum("facet_updates_accepted"), 400.0);
+  EXPECT_GT(run.sum("facet_updates_gated"), 0.0);
+  EXPECT_LT(sum / n, 0.2 * v0);
 }
 
 }  // namespace
