@@ -26,6 +26,15 @@ double worstVx(const EkfRun& run, double t0, double t1) {
   return worst;
 }
 
+// Mean |x-velocity error| over the run's samples from t0 on (NaN without any).
+double meanAbsVx(const EkfRun& run, double t0) {
+  double sum = 0.0;
+  int n = 0;
+  for (const auto& s : run.samples)
+    if (s.t >= t0) sum += std::abs(s.v_error.x()), ++n;
+  return n > 0 ? sum / n : std::nan("");
+}
+
 TEST(EkfScaleTest, RangeFeaturesRecoverTheScaleWithin60s) {
   const EkfRun run = scaleRun("range_feature", 1, 60.0);
   ASSERT_FALSE(run.status.diverged()) << run.status.reason;
@@ -49,14 +58,11 @@ TEST(EkfScaleTest, VisualOnlyKeepsTheScaleError) {
   const EkfRun run = scaleRun("none", 1, 60.0);
   ASSERT_FALSE(run.status.diverged()) << run.status.reason;
   const double v0 = std::abs(run.initial_v_error.x());
-  double sum = 0.0;
-  int n = 0;
-  for (const auto& s : run.samples)
-    if (s.t >= 30.0) sum += std::abs(s.v_error.x()), ++n;
-  ASSERT_GT(n, 0);
+  const double mean = meanAbsVx(run, 30.0);
+  ASSERT_TRUE(std::isfinite(mean));
   std::printf("visual-only: |vx error| %.2f m/s at start, mean %.3f m/s over 30-60 s\n", v0,
-              sum / n);
-  EXPECT_GT(sum / n, 0.1 * v0);
+              mean);
+  EXPECT_GT(mean, 0.1 * v0);
   EXPECT_EQ(run.sum("range_features_initialized"), 0.0);
 }
 
@@ -69,19 +75,16 @@ TEST(EkfScaleTest, FacetModeKeepsItsFeaturesAndRecoversTheScale) {
   const EkfRun run = scaleRun("facet", 1, 60.0);
   ASSERT_FALSE(run.status.diverged()) << run.status.reason;
   const double v0 = std::abs(run.initial_v_error.x());
-  double sum = 0.0;
-  int n = 0;
-  for (const auto& s : run.samples)
-    if (s.t >= 30.0) sum += std::abs(s.v_error.x()), ++n;
-  ASSERT_GT(n, 0);
+  const double mean = meanAbsVx(run, 30.0);
+  ASSERT_TRUE(std::isfinite(mean));
   std::printf("facet: |vx error| %.2f m/s at start, mean %.3f m/s over 30-60 s, %.0f facet "
               "updates accepted, %.0f gated, %.0f features dropped\n",
-              v0, sum / n, run.sum("facet_updates_accepted"), run.sum("facet_updates_gated"),
+              v0, mean, run.sum("facet_updates_accepted"), run.sum("facet_updates_gated"),
               run.sum("features_dropped"));
   EXPECT_EQ(run.sum("features_dropped"), 0.0);
   EXPECT_GT(run.sum("facet_updates_accepted"), 400.0);
   EXPECT_GT(run.sum("facet_updates_gated"), 0.0);
-  EXPECT_LT(sum / n, 0.2 * v0);
+  EXPECT_LT(mean, 0.2 * v0);
 }
 
 }  // namespace
