@@ -25,8 +25,8 @@ struct EkfOptions {
   double depth_sigma_ratio = 0.5;
   // Per-feature SLAM χ² gate. A gate is for outliers: at 0.95 it also rejects one inlier in
   // 20, and those are the observations that disagree most with the current estimate, so the
-  // state stops moving while P keeps shrinking (docs/ekf.md, "Consistency": velocity NEES 13
-  // instead of 3 on the feature-level Monte Carlo).
+  // state stops moving while P keeps shrinking (docs/ekf.md, "Consistency": on runs 0-4 of
+  // the feature-level Monte Carlo, velocity NEES 12.8 -> 3.6; the worst runs stay bad).
   double chi2_probability = 0.999;
   // The range facet's 1-DOF gate: xVIO's 95 %, kept for the baseline (with a 20 % scale error
   // it rejects every facet; the issue asks that this shows).
