@@ -59,8 +59,10 @@ TEST(EkfNeesTest, VelocityNeesStaysInTheChi2BandWithRangeFeatures) {
               "velocity sigma %.3f m/s at the end (prior 2 m/s)\n",
               kRuns, n, lo, hi, 100.0 * fraction, 100.0 * above / n, mean_all, sigma_end);
   EXPECT_LT(sigma_end, 1.5);
-  // A covariance 4x too small (or too large) leaves the band almost everywhere.
-  EXPECT_GT(fraction, 0.5);
+  // A covariance 4x too small (or too large) leaves the band almost everywhere. With the SLAM
+  // gate at 0.999, 100 % of the frames are inside on seeds 101-120 (this test), 201-220 and
+  // 301-320; the 0.95 gate, which rejects 5 % of the inliers, gave 85.4 % and 80.1 %.
+  EXPECT_GT(fraction, 0.95);
   EXPECT_GT(mean_all, 1.0);
   EXPECT_LT(mean_all, 9.0);
 }
