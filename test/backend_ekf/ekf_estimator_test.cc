@@ -128,7 +128,9 @@ TEST(EkfEstimatorTest, AnImuGapBeyondTheLimitIsReportedAsDivergence) {
     ++imu;
     if (imu > 100 && imu < 120) continue;  // 0.1 s without IMU
     const InputStatus s = ekf.addImu(e.imu);
-    if (imu < 100) ASSERT_TRUE(s.accepted);
+    if (imu < 100) {
+      ASSERT_TRUE(s.accepted);
+    }
     if (imu == 120) {
       EXPECT_FALSE(s.accepted);
       EXPECT_TRUE(ekf.status().diverged());
