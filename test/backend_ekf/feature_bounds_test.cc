@@ -49,7 +49,9 @@ TEST(FeatureBoundsTest, FlagsInverseDepthOutsideTheBoundsAndPointsBehindTheCamer
   const auto out = featuresOutOfBounds(moved, newest, T_IC, 1e-6, 10.0);
   EXPECT_EQ(ids(out), (std::set<uint64_t>{100, 101, 500}));
   for (const auto& o : out) {
-    if (o.track_id == 500) EXPECT_NE(o.reason.find("behind"), std::string::npos);
+    if (o.track_id == 500) {
+      EXPECT_NE(o.reason.find("behind"), std::string::npos);
+    }
   }
 }
 
