@@ -13,7 +13,7 @@ namespace {
 // i-th output, mixSeed(state + i·γ), so the draws need no loop-carried state.
 constexpr uint64_t kGamma = 0x9E3779B97F4A7C15ull;
 
-// 2⁶⁴·p for a probability 0 ≤ p < 1 whose double is exact to its last bit.
+// 2⁶⁴·p, truncated, for a tail probability 0 ≤ p ≤ ½ (53 bits of p kept).
 uint64_t scaled(double p) { return static_cast<uint64_t>(std::ldexp(p, 64)); }
 
 }  // namespace

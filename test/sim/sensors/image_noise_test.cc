@@ -5,7 +5,6 @@
 #include <cmath>
 #include <map>
 #include <opencv2/core.hpp>
-#include <vector>
 
 #include "core/error.h"
 
