@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <cstdlib>
 #include <vector>
 
 #include "core/config.h"
@@ -57,7 +56,7 @@ const SimRun& simRun() {
     sim.duration = 3.0;
     sim.trajectory.start_altitude = 1500.0;
     sim.render.threads = 1;
-    sim::SimulationStream stream(sim, r.sensors, std::getenv("FE_SEED") ? std::atoi(std::getenv("FE_SEED")) : 5);
+    sim::SimulationStream stream(sim, r.sensors, 5);
     r.terrain = stream.terrain();
     r.renderer = std::make_unique<sim::TerrainRenderer>(r.terrain, sim.render);
 
