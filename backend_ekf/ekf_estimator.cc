@@ -16,6 +16,7 @@
 #include "backend_ekf/imu_propagator.h"
 #include "backend_ekf/range_update.h"
 #include "backend_ekf/slam_update.h"
+#include "core/input_checks.h"
 #include "core/lrf_beam.h"
 #include "core/time.h"
 #include "factors/reprojection_factor.h"
@@ -158,6 +159,10 @@ InputStatus EkfEstimator::addImu(const ImuSample& s) {
   if (!std::isfinite(s.t) || !s.gyro.allFinite() || !s.accel.allFinite())
     return m.refuse("non-finite IMU sample");
   const double t0 = m.state.imu().t;
+  if (m.last_imu && s.t < m.last_imu->t - clockJumpThreshold(m.sensors.imu)) {
+    m.diverge("IMU clock went back by " + std::to_string(m.last_imu->t - s.t) + " s", s.t);
+    return InputStatus::refused(m.status.reason);
+  }
   if (s.t < t0 || (m.last_imu && s.t <= m.last_imu->t))
     return m.refuse("IMU sample at t = " + std::to_string(s.t) + " out of order (state at " +
                     std::to_string(t0) + ")");
@@ -198,8 +203,9 @@ InputStatus EkfEstimator::addFrame(const FrameTracks& frame) {
                     " s after the last IMU sample");
   if (frame.obs.empty()) return m.refuse("frame at t = " + std::to_string(frame.t) +
                                          " without tracks");
-  for (const Observation& o : frame.obs)
-    if (!o.uv.allFinite()) return m.refuse("non-finite observation");
+  const std::string problem = frameTracksProblem(frame, m.sensors.lrf);
+  if (!problem.empty())
+    return m.refuse("frame at t = " + std::to_string(frame.t) + ": " + problem);
 
   m.propagateTo(frame.t, *m.last_imu);
   m.processFrame(frame, ns, &counts);

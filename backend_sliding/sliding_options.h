@@ -53,6 +53,10 @@ struct SlidingOptions {
 
   // Divergence: a newest-state position step or covariance beyond these is divergence.
   double max_position_sigma = 1e5;  // m
+  // s: the longest IMU interval bridged by holding the last reading; a longer gap stops the
+  // smoother (a 10 s one made the preintegration's covariance indefinite), and a frame this
+  // long after the last IMU sample is refused.
+  double max_imu_gap = 1.0;
 
   // The depth initialization in effect: pose_prior without LRF, lrf_plane with it.
   std::string depthInit() const {
@@ -103,6 +107,7 @@ struct SlidingOptions {
     v.section("preintegration", preintegration);
     v.field("max_position_sigma", max_position_sigma,
             "m; a newest-state position sigma beyond this is divergence", Check::positive());
+    v.field("max_imu_gap", max_imu_gap, "s, longest IMU interval bridged", Check::positive());
   }
 };
 

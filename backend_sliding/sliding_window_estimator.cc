@@ -17,6 +17,7 @@
 #include "backend_sliding/window_factors.h"
 #include "backend_sliding/window_state.h"
 #include "core/error.h"
+#include "core/input_checks.h"
 #include "core/lrf_beam.h"
 #include "core/time.h"
 #include "factors/anchored_inverse_depth.h"
@@ -89,8 +90,18 @@ class SlidingWindowEstimator::Impl {
     if (auto refused = refuseIfNotRunning("IMU sample")) return *refused;
     if (!std::isfinite(s.t) || !s.gyro.allFinite() || !s.accel.allFinite())
       return refuse("IMU sample with a non-finite value");
+    if (!imu_.empty() && s.t < imu_.back().t - clockJumpThreshold(sensors_.imu)) {
+      diverge("IMU clock went back by " + std::to_string(imu_.back().t - s.t) + " s", s.t);
+      return InputStatus::refused(status_.reason);
+    }
     if (s.t < last_imu_t_ || (!imu_.empty() && s.t <= imu_.back().t))
       return refuse("IMU sample out of order (t " + std::to_string(s.t) + ")");
+    if (!imu_.empty() && s.t - imu_.back().t > options_.max_imu_gap) {
+      diverge("IMU gap of " + std::to_string(s.t - imu_.back().t) +
+                  " s exceeds sliding.max_imu_gap",
+              s.t);
+      return InputStatus::refused(status_.reason);
+    }
     if (!imu_.empty() && s.t - imu_.back().t > 2.5 / sensors_.imu.rate_hz) {
       // The contract lets a back-end hold the last reading over a gap; say so once per gap.
       LOG(WARNING) << "sliding: IMU gap of " << s.t - imu_.back().t << " s before t " << s.t
@@ -274,13 +285,22 @@ InputStatus SlidingWindowEstimator::Impl::addFrame(const FrameTracks& tracks) {
   if (tracks.t <= window_.newest().t && !at_prior)
     return refuse("frame out of order (t " + std::to_string(tracks.t) + ")");
   const uint64_t frame_index = ++frame_count_;
-  for (const Observation& o : tracks.obs)
-    if (!o.uv.allFinite() || o.track_length < 1 || (o.is_range_feature && !(o.range > 0.0)))
-      return refuse("frame with an invalid observation (track " + std::to_string(o.track_id) +
-                    ")");
   if (tracks.obs.empty()) return refuse("frame without observations");
-  if (tracks.range && !(std::isfinite(tracks.range->range) && tracks.range->range > 0.0))
-    return refuse("frame with an invalid LRF range");
+  if (!imu_.empty() && tracks.t - imu_.back().t > options_.max_imu_gap)
+    return refuse("frame " + std::to_string(tracks.t - imu_.back().t) +
+                  " s after the last IMU sample");
+  // The link from the newest state needs an IMU sample strictly inside it: one held reading
+  // alone gives a preintegration covariance of rank 9 (δp and δv driven by the same noise).
+  if (!at_prior) {
+    const double t_newest = window_.newest().t;
+    auto inside = std::upper_bound(imu_.begin(), imu_.end(), t_newest,
+                                   [](double t, const ImuSample& s) { return t < s.t; });
+    if (inside == imu_.end() || !(inside->t < tracks.t))
+      return refuse("frame at t " + std::to_string(tracks.t) + " without an IMU sample since t " +
+                    std::to_string(t_newest));
+  }
+  const std::string problem = frameTracksProblem(tracks, sensors_.lrf);
+  if (!problem.empty()) return refuse("frame at t " + std::to_string(tracks.t) + ": " + problem);
 
   // The newest state leaves the window when it turned out to be no keyframe (VINS-Mono's
   // second-newest marginalization without a prior); it stays at hand for promotion.

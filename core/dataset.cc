@@ -43,6 +43,20 @@ Eigen::Vector3d vector3At(const csv::Reader& in, size_t first, const char* name)
   return {in.doubleAt(first, name), in.doubleAt(first + 1, name), in.doubleAt(first + 2, name)};
 }
 
+// An image name of cam0/data.csv must name a file inside cam0/data/: a relative path with no
+// ".." component and no control byte (a NUL would cut the name the OS sees short).
+void checkImageName(const csv::Reader& in, std::string_view name) {
+  if (name.empty()) in.fail("empty image file name");
+  for (const char c : name)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      in.fail("image file name holds a control byte");
+  if (name.front() == '/')
+    in.fail("image file name must be relative to cam0/data/, got an absolute path");
+  for (const fs::path& part : fs::path(std::string(name)))
+    if (part == "..")
+      in.fail("image file name must stay inside cam0/data/, it has a '..' component");
+}
+
 struct ImageEntry {
   std::string file;
   int line = 0;
@@ -83,7 +97,7 @@ struct DatasetReader::Impl {
       in.expectColumns(2);
       const int64_t ns = in.timestampAt(0);
       checkIncreasing(in, ns, image_ns);
-      if (in.field(1).empty()) in.fail("empty image file name");
+      checkImageName(in, in.field(1));
       image_ns.push_back(ns);
       images.push_back({std::string(in.field(1)), in.line()});
     }

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <optional>
 
 #include "core/error.h"
@@ -38,6 +39,23 @@ struct Lane {
                                  // unchanged estimate is counted once (as in errors.csv)
 };
 
+// The next event; when the source fails on a fatal input (an image that cannot be read, ...)
+// the run stops, but what it wrote is kept: every lane's files are closed so their rows reach
+// the disk, OUT/error.txt says where and why, and the Error says so too.
+bool nextOrStop(FrameStream& stream, StreamEvent* e, std::vector<Lane>& lanes, size_t frames,
+                const std::string& out_dir) {
+  try {
+    return stream.next(e);
+  } catch (const Error& error) {
+    const std::string why = "stopped after " + std::to_string(frames) + " frames: " + error.what();
+    for (Lane& lane : lanes) lane.output->close();
+    const fs::path note = fs::path(out_dir) / "error.txt";
+    std::ofstream(note) << why << "\n";
+    throw Error(why + " (the results up to there are kept in " + out_dir + ", see " +
+                note.string() + ")");
+  }
+}
+
 }  // namespace
 
 PipelineResult runPipeline(MeasurementSource& source, const SensorOptions& sensors,
@@ -59,6 +77,7 @@ PipelineResult runPipeline(MeasurementSource& source, const SensorOptions& senso
         throw Error("estimator " + estimators[i].name() + " is asked for twice");
 
   fs::create_directories(options.out_dir);
+  fs::remove(fs::path(options.out_dir) / "error.txt");  // a stale note of an earlier run
   std::vector<Lane> lanes;
   for (EstimatorRun& run : estimators)
     lanes.push_back({&run,
@@ -94,7 +113,7 @@ PipelineResult runPipeline(MeasurementSource& source, const SensorOptions& senso
   bool initialized = false;
   const size_t total = stream.frameCount();
   StreamEvent e;
-  while (stream.next(&e)) {
+  while (nextOrStop(stream, &e, lanes, result.frames, options.out_dir)) {
     if (e.kind == StreamEvent::Kind::kImu) {
       if (!initialized) {
         if (!truth.covers(e.imu.t)) {

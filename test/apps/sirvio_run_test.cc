@@ -180,6 +180,65 @@ TEST_F(SirvioRunTest, WithoutLrfItRunsVisualOnlyAndSaysSo) {
   EXPECT_FALSE(fs::exists(out / "ekf_range_feature"));
 }
 
+// A hostile CSV line is found when the dataset is opened: an error naming file and line,
+// and no output folder.
+TEST_F(SirvioRunTest, HostileCsvLineIsAnErrorBeforeAnyOutput) {
+  const fs::path copy = *root_ / "nan_imu";
+  fs::copy(dataset(), copy, fs::copy_options::recursive);
+  const fs::path imu = copy / "mav0" / "imu0" / "data.csv";
+  std::string text = readFile(imu);
+  const size_t line3 = text.find('\n', text.find('\n', text.find('\n') + 1) + 1) + 1;
+  const size_t stamp_end = text.find(',', line3);  // keep the stamp, spoil the gyro
+  text.replace(stamp_end, text.find('\n', line3) - stamp_end, ",nan,0,0,0,0,3.7");
+  { std::ofstream(imu) << text; }
+  const fs::path out = *root_ / "nan_imu_out";
+  const Result r = runProgram("--dataset " + copy.string() + " --config " + config() +
+                              " --backend ekf --lrf-mode none --init truth --out " + out.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("imu0/data.csv:4"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("'nan'"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// An image that cannot be read is only found when the stream reaches it: the run stops there
+// with a clear error, keeps every file it wrote up to there (each frame's diagnostics row)
+// and says in OUT/error.txt why it stopped.
+TEST_F(SirvioRunTest, UnreadableImageStopsTheRunAndKeepsWhatItWrote) {
+  const fs::path seq = *root_ / "images";
+  sirvio::sim::SimOptions o;
+  o.mode = "images";
+  o.duration = 1.0;
+  o.trajectory.type = "mahd_descent";
+  o.trajectory.start_altitude = 3000.0;
+  o.terrain.type = "flat";
+  sirvio::SensorOptions sensors;
+  sensors.camera.width = 160;
+  sensors.camera.height = 120;
+  sirvio::sim::SimulationStream stream(o, sensors, 11);
+  sirvio::sim::generateDataset(stream, 11, seq.string(), false);
+  // The sixth image of eleven (0.5 s): five frames reach the estimator before it.
+  const fs::path sixth = seq / "mav0" / "cam0" / "data" / "500000000.png";
+  ASSERT_TRUE(fs::is_regular_file(sixth));
+  { std::ofstream(sixth) << "not a PNG"; }
+  const fs::path out = *root_ / "images_out";
+  const Result r = runProgram("--dataset " + seq.string() + " --config " + config() +
+                              " --backend ekf --lrf-mode none --init truth --out " + out.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("stopped after 5 frames"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cam0/data.csv:7"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cannot read image"), std::string::npos) << r.out;
+  EXPECT_NE(readFile(out / "error.txt").find("stopped after 5 frames"), std::string::npos);
+  EXPECT_EQ(lines(out / "ekf_none" / "diagnostics.csv"), 6u);  // header and 5 frames
+  EXPECT_TRUE(fs::is_regular_file(out / "ekf_none" / "estimate.csv"));
+  // Run again into the same folder: refused without --overwrite, nothing touched.
+  const std::string before = readFile(out / "ekf_none" / "diagnostics.csv");
+  const Result again = runProgram("--dataset " + dataset() + " --config " + config() +
+                                  " --backend ekf --lrf-mode none --out " + out.string());
+  EXPECT_EQ(again.code, 1);
+  EXPECT_NE(again.out.find("exists; pass --overwrite"), std::string::npos) << again.out;
+  EXPECT_EQ(readFile(out / "ekf_none" / "diagnostics.csv"), before);
+}
+
 TEST(SirvioRun, HelpShowsItsOwnFlagsAndAnExample) {
   const Result r = runProgram("--help");
   EXPECT_EQ(r.code, 0);

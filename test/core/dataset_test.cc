@@ -549,6 +549,43 @@ TEST_F(BadDataset, GroundTruthColumnCount) {
   expectLoadError({"state_groundtruth_estimate0/data.csv:2", "17 columns", "or 8"});
 }
 
+// Image names that leave cam0/data/ are refused at load, before any file is opened.
+TEST_F(BadDataset, ImageNameWithParentComponent) {
+  test::replaceLine(mav0_ / "cam0/data.csv", 3, "600000000,../../imu0/data.csv");
+  expectLoadError({"cam0/data.csv:3", "inside cam0/data/", "'..'"});
+}
+
+TEST_F(BadDataset, ImageNameWithParentComponentInTheMiddle) {
+  test::replaceLine(mav0_ / "cam0/data.csv", 3, "600000000,sub/../../600000000.png");
+  expectLoadError({"cam0/data.csv:3", "'..'"});
+}
+
+TEST_F(BadDataset, AbsoluteImageName) {
+  test::replaceLine(mav0_ / "cam0/data.csv", 3, "600000000,/etc/passwd");
+  expectLoadError({"cam0/data.csv:3", "absolute path"});
+}
+
+TEST_F(BadDataset, ImageNameWithNulByte) {
+  test::replaceLine(mav0_ / "cam0/data.csv", 3, std::string("600000000,6.png") + '\0' + "/../x");
+  expectLoadError({"cam0/data.csv:3", "control byte"});
+}
+
+TEST_F(BadDataset, EmptyImageName) {
+  test::replaceLine(mav0_ / "cam0/data.csv", 3, "600000000,  ");
+  expectLoadError({"cam0/data.csv:3", "empty image file name"});
+}
+
+// A name with a "." component or a dotted file name stays inside and still reads.
+TEST_F(BadDataset, DottedImageNameInsideIsAccepted) {
+  fs::rename(mav0_ / "cam0/data/600000000.png", mav0_ / "cam0/data/..600000000.png");
+  test::replaceLine(mav0_ / "cam0/data.csv", 3, "600000000,./..600000000.png");
+  DatasetReader reader(dir_ / "seq");
+  DatasetEvent e;
+  size_t images = 0;
+  while (reader.next(&e)) images += e.kind == DatasetEvent::Kind::kImage;
+  EXPECT_EQ(images, reader.imageCount());
+}
+
 TEST_F(BadDataset, MissingImageFile) {
   fs::remove(mav0_ / "cam0/data/600000000.png");
   expectStreamError({"cam0/data.csv:3", "600000000.png", "does not exist"});

@@ -4,10 +4,13 @@
 // Invariants: counts match the streamed events; per stream the times strictly increase;
 // IMU values, ranges and ground truth are finite, ranges positive, ground-truth quaternions
 // unit; ground truth in 8 columns has zero velocity and biases; every image has the size
-// cam0/sensor.yaml gives.
+// cam0/sensor.yaml gives; no image comes from outside cam0/data/ (the template holds
+// readable 16x16 images of another grey level at mav0/cam0/outside.png and
+// mav0/outside.png, which "../outside.png" or "../../outside.png" would reach).
 #include <cmath>
 #include <filesystem>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "core/csv.h"
 #include "core/dataset.h"
@@ -19,6 +22,8 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::string kHarness = SIRVIO_FUZZ_HARNESS;
+
+constexpr int kInsideGrey = 128, kOutsideGrey = 7;
 
 // The dataset every input starts from; one image at 1 ms (cam0/data/1000000.png).
 const std::string& templateDataset() {
@@ -34,12 +39,15 @@ const std::string& templateDataset() {
       s.accel = Eigen::Vector3d(0.0, 0.0, 3.721);
       w.addImu(s);
     }
-    w.addImage({toSeconds(1000000), cv::Mat(16, 16, CV_8UC1, cv::Scalar(128))});
+    w.addImage({toSeconds(1000000), cv::Mat(16, 16, CV_8UC1, cv::Scalar(kInsideGrey))});
     w.addRange({toSeconds(1000000), 100.0});
     NavState gt;
     gt.t = toSeconds(1000000);
     w.addGroundTruth(gt);
     w.close();
+    const cv::Mat outside(16, 16, CV_8UC1, cv::Scalar(kOutsideGrey));
+    for (const char* name : {"mav0/cam0/outside.png", "mav0/outside.png", "outside.png"})
+      cv::imwrite((fs::path(r) / name).string(), outside);
     return r;
   }();
   return root;
@@ -101,6 +109,8 @@ void streamAll(DatasetReader& reader) {
                         e.image.image.cols == reader.sensors().camera.width &&
                         e.image.image.rows == reader.sensors().camera.height,
                     "image of the wrong type or size");
+        FUZZ_EXPECT(e.image.image.at<uint8_t>(0, 0) != kOutsideGrey,
+                    "an image was read from outside cam0/data/");
         last_image = t;
         ++images;
         break;
