@@ -54,8 +54,8 @@ struct SlidingOptions {
   // Divergence: a newest-state position step or covariance beyond these is divergence.
   double max_position_sigma = 1e5;  // m
   // s: the longest IMU interval bridged by holding the last reading; a longer gap stops the
-  // smoother (a 10 s one made the preintegration's covariance indefinite), and a frame this
-  // long after the last IMU sample is refused.
+  // smoother (as ekf.max_imu_gap stops the EKF), and a frame this long after the last IMU
+  // sample is refused.
   double max_imu_gap = 1.0;
 
   // The depth initialization in effect: pose_prior without LRF, lrf_plane with it.

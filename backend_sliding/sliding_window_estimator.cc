@@ -290,7 +290,8 @@ InputStatus SlidingWindowEstimator::Impl::addFrame(const FrameTracks& tracks) {
     return refuse("frame " + std::to_string(tracks.t - imu_.back().t) +
                   " s after the last IMU sample");
   // The link from the newest state needs an IMU sample strictly inside it: one held reading
-  // alone gives a preintegration covariance of rank 9 (δp and δv driven by the same noise).
+  // alone gives a singular preintegration covariance (δp and δv driven by the same noise),
+  // and the IMU factor's construction threw.
   if (!at_prior) {
     const double t_newest = window_.newest().t;
     auto inside = std::upper_bound(imu_.begin(), imu_.end(), t_newest,

@@ -19,7 +19,8 @@
 // - An input a back-end cannot use (non-finite, out of order, before initialize, a gap it
 //   cannot bridge, a frame with nothing usable) is refused: the call returns an InputStatus
 //   with the reason, logs LOG(WARNING), and leaves the estimate as it was. Nothing throws on
-//   measurement data.
+//   measurement data. The checks both back-ends share are core/input_checks.h; an IMU gap
+//   beyond what a back-end bridges and a clock that goes back stop it (kDiverged).
 // - estimate() is the state at the time of the last frame accepted (after its update), or
 //   the prior before the first frame; its covariance is that of [δp δv δθ δb_g δb_a].
 // - status() says whether the estimate can be trusted. Once diverged (NaN, a covariance or
