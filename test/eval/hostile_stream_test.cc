@@ -23,10 +23,13 @@
 namespace sirvio {
 namespace {
 
-// A descent from 1500 m (as the Monte Carlo test's): tracks mature after 1 s, range features
-// are made once a second. The smoother's solves are bounded by iterations, not by time.
+// A descent from 1500 m over flat ground: tracks mature after 1 s, range features are made
+// once a second. Flat, because ctest runs every case in its own process and the canyon
+// takes seconds to build. The smoother's solves are bounded by iterations, not by time.
 const char* kConfig = R"(
 sim:
+  terrain:
+    type: flat
   trajectory:
     type: mahd_descent
     start_altitude: 1500
