@@ -35,7 +35,7 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 // The diagnostics' names, in their one order.
 const std::vector<std::string>& diagnosticNames() {
   static const std::vector<std::string> names = {
-      "accepted",       "keyframe",          "window_states",      "features",
+      "solved",         "keyframe",          "window_states",      "features",
       "range_features", "factors",           "reprojection_factors", "range_factors",
       "facet_factors",  "facets_refused",    "iterations",         "cost_before",
       "cost_after",     "solve_ms",          "marginalization_ms", "covariance_ms",
@@ -148,7 +148,7 @@ class SlidingWindowEstimator::Impl {
   void resetDiagnostics(bool accepted) {
     diagnostics_.clear();
     for (const auto& name : diagnosticNames()) diagnostics_.emplace_back(name, 0.0);
-    set("accepted", accepted ? 1.0 : 0.0);
+    set("solved", accepted ? 1.0 : 0.0);
   }
   void set(const std::string& name, double value) {
     for (auto& [n, v] : diagnostics_)
@@ -338,7 +338,7 @@ InputStatus SlidingWindowEstimator::Impl::addFrame(const FrameTracks& tracks) {
   addOrdinaryFeatures(mature);
 
   if (!solveAndRecover(tracks.t)) return refuse("solve failed: " + status_.reason);
-  set("accepted", 1.0);
+  set("solved", 1.0);
   set("keyframe", window_.newest().keyframe ? 1.0 : 0.0);
 
   // Marginalize the oldest state once K keyframes are exceeded.

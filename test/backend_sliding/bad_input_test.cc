@@ -70,7 +70,7 @@ TEST(SlidingBadInput, OutOfOrderNonFiniteAndEmptyInputsAreRefused) {
   EXPECT_EQ(e.estimate().state.t, before.state.t);
   EXPECT_EQ(e.estimate().state.p_WI, before.state.p_WI);
   EXPECT_FALSE(e.status().diverged());
-  EXPECT_EQ(e.lastFrameDiagnostics().front().first, "accepted");
+  EXPECT_EQ(e.lastFrameDiagnostics().front().first, "solved");
   EXPECT_EQ(e.lastFrameDiagnostics().front().second, 0.0);
 }
 
