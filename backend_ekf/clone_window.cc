@@ -23,9 +23,10 @@ int trimWindow(EkfState* state, int n_poses_max, const Eigen::Isometry3d& T_IC) 
         continue;
       }
       Eigen::MatrixXd J = Eigen::MatrixXd::Zero(kFeatureSize, state->dim());
-      J.middleCols<6>(oldest.index) = r.J_old_anchor;
+      // Indices are read after any removal above: removing a block shifts those after it.
+      J.middleCols<6>(state->clone(oldest.t_ns)->index) = r.J_old_anchor;
       J.middleCols<3>(fb.index) = r.J_feature;
-      J.middleCols<6>(newest.index) = r.J_new_anchor;
+      J.middleCols<6>(state->clone(newest.t_ns)->index) = r.J_new_anchor;
       state->transformFeature(id, r.f, newest.t_ns, J);
       ++reanchored;
     }

@@ -106,8 +106,16 @@ void BM_ImageUpdate(benchmark::State& st) {
   EkfState& state = scene.state;
   std::mt19937_64 rng(2);
   int64_t ns = 10 * kFrameNs;
+  int rebuilds = 0;
   for (auto _ : st) {
     st.PauseTiming();
+    // The scene flies on at 50 m/s; once features leave the state (dropped when they cannot
+    // move to a new anchor), start it again so every timed image has 15 features.
+    if (state.features().size() < 15) {
+      scene = Scene();
+      ns = 10 * kFrameNs;
+      ++rebuilds;
+    }
     for (int i = 0; i < 20; ++i) {
       const ImuStep s = propagateImu(state.imu(), scene.sample, 0.005, kGravity, ImuOptions{});
       state.propagate(s.state, s.Phi, s.Qd);
@@ -122,6 +130,7 @@ void BM_ImageUpdate(benchmark::State& st) {
     trimWindow(&state, 10, scene.T_IC);
   }
   st.counters["dim"] = state.dim();
+  st.counters["rebuilds"] = rebuilds;
 }
 BENCHMARK(BM_ImageUpdate)->Unit(benchmark::kMillisecond);
 

@@ -66,5 +66,37 @@ TEST(CloneWindowTest, TrimPreservesWorldPointAndItsCovariance) {
   EXPECT_TRUE(s.healthProblem().empty()) << s.healthProblem();
 }
 
+// A feature that cannot move to the newest clone (behind its camera) is removed first; the
+// clone blocks after it in the covariance shift, and the next feature's re-anchoring must use
+// their new indices (it used stale copies and wrote past the covariance: the ekf_bench abort).
+TEST(CloneWindowTest, TrimAfterRemovingAFeatureUsesTheShiftedCloneIndices) {
+  EkfState s = testState(4, 14, kTIC);
+  // Feature 50 (first in id order), anchored at the oldest clone: 100 m below it, so in front
+  // of that camera and behind the newest one below.
+  FeatureBlock behind;
+  behind.track_id = 50;
+  behind.anchor_ns = 0;
+  const Eigen::Vector3d p_W = s.clone(0)->T_WI.translation() - Eigen::Vector3d(0.0, 0.0, 100.0);
+  behind.f = featureFromWorldPoint(p_W, s.clone(0)->T_WI, kTIC);
+  s.addFeature(behind, Eigen::MatrixXd::Zero(3, s.dim()), Eigen::Matrix3d::Identity() * 1e-6);
+  // The newest clone, 500 m lower, is inserted after every feature in the covariance.
+  NavState low = s.imu();
+  low.p_WI.z() -= 500.0;
+  s.propagate(low, Matrix15::Identity(), Matrix15::Identity() * 1e-3);
+  s.addClone(300000000);
+  ASSERT_GT(s.clone(300000000)->index, s.feature(50)->index);
+  const Eigen::Vector3d p100 = featureWorldPoint(s.feature(100)->f, s.clone(0)->T_WI, kTIC);
+
+  const int moved = trimWindow(&s, 3, kTIC);
+  EXPECT_EQ(moved, 2);  // 100 and 102; 50 is removed
+  EXPECT_EQ(s.feature(50), nullptr);
+  ASSERT_NE(s.feature(100), nullptr);
+  EXPECT_EQ(s.feature(100)->anchor_ns, 300000000);
+  const Eigen::Vector3d p100_after =
+      featureWorldPoint(s.feature(100)->f, s.clone(300000000)->T_WI, kTIC);
+  EXPECT_LT((p100_after - p100).norm(), 1e-9 * p100.norm());
+  EXPECT_TRUE(s.healthProblem().empty()) << s.healthProblem();
+}
+
 }  // namespace
 }  // namespace sirvio::test
