@@ -3,7 +3,6 @@
 #include <cmath>
 #include <vector>
 
-#include "core/so3.h"
 
 namespace sirvio {
 
