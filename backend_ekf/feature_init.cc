@@ -1,47 +1,8 @@
 #include "backend_ekf/feature_init.h"
 
-#include "core/so3.h"
 #include "factors/range_feature_factor.h"
 
 namespace sirvio {
-
-PlaneDepth planeInverseDepth(const Eigen::Isometry3d& T_WIa, const Eigen::Isometry3d& T_IC,
-                             const Eigen::Vector2d& z, double h,
-                             const std::optional<double>& range, const LrfBeam& beam) {
-  const Eigen::RowVector3d ez = Eigen::Vector3d::UnitZ().transpose();
-  const Eigen::Matrix3d& R_WI = T_WIa.linear();
-  const Eigen::Matrix3d& R_IC = T_IC.linear();
-  const Eigen::Matrix3d R_WC = R_WI * R_IC;
-  const Eigen::Vector3d b(z.x(), z.y(), 1.0);
-
-  const double N = ez * R_WC * b;
-  Eigen::Matrix<double, 1, 6> dN = Eigen::Matrix<double, 1, 6>::Zero();
-  dN.rightCols<3>() = -ez * R_WI * so3::skew(R_IC * b);
-  const Eigen::RowVector2d dN_z(ez * R_WC.col(0), ez * R_WC.col(1));
-
-  double D;
-  Eigen::Matrix<double, 1, 6> dD = Eigen::Matrix<double, 1, 6>::Zero();
-  double dD_r = 0.0;
-  if (!range) {
-    D = h - ez * (T_WIa.translation() + R_WI * T_IC.translation());
-    dD.leftCols<3>() = -ez;
-    dD.rightCols<3>() = ez * R_WI * so3::skew(T_IC.translation());
-  } else {
-    const Eigen::Vector3d q = beam.pointAt(*range);
-    D = ez * R_WC * q;
-    dD.rightCols<3>() = -ez * R_WI * so3::skew(R_IC * q);
-    dD_r = ez * R_WC * beam.direction_C();
-  }
-  PlaneDepth out;
-  if (D == 0.0) return out;
-  out.rho = N / D;
-  if (!(out.rho > 0.0) || !std::isfinite(out.rho)) return out;
-  out.valid = true;
-  out.J_pose = dN / D - out.rho * dD / D;
-  out.J_z = dN_z / D;
-  out.J_range = -out.rho * dD_r / D;
-  return out;
-}
 
 bool initializePlanarFeature(EkfState* state, uint64_t track_id, const Eigen::Vector2d& z,
                              int64_t anchor_ns, const Eigen::Isometry3d& T_IC,

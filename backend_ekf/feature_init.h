@@ -6,33 +6,16 @@
 
 #include "backend_ekf/ekf_state.h"
 #include "core/lrf_beam.h"
+#include "factors/plane_inverse_depth.h"
 
 // SLAM feature initialization (docs/ekf.md, "Feature initialization"). A feature observed at
-// normalized z in the newest clone a gets (α, β) = z and an inverse depth from a horizontal
-// plane n = e_z of W, the ray's depth d = D/N along C_a's optical axis:
-//   N = e_zᵀ R_WC b,  b = [α, β, 1],  R_WC = R_WIa R_IC,  ρ = N / D,
-//   pose_prior: D = h − e_zᵀ p_WC   (ground plane z_W = h, p_WC = p_WIa + R_WIa p_IC; the
-//               estimated altitude sets the depth, so a position error becomes a depth error)
-//   lrf_plane:  D = e_zᵀ R_WC (o + r d_L)   (plane through the LRF hit point; o, d_L the beam)
-// The planar assumption's own uncertainty follows Civera et al. 2008: σ_ρ = ratio·ρ. For
-// pose_prior the state Jacobian keeps only the attitude: the plane is placed by the prior, so
-// the filter must not learn p_z from it (the paper's visual-only scale stays unobserved).
-// Jacobians (right perturbation of the anchor pose, ∂(e_zᵀ R v)/∂δθ = −e_zᵀ R [v]×):
-//   ∂ρ = ∂N/D − ρ ∂D/D.
+// normalized z in the newest clone a gets (α, β) = z and the inverse depth of a horizontal
+// plane (factors/plane_inverse_depth.h: the pose-prior ground plane, or the plane through
+// the LRF hit point). The planar assumption's own uncertainty follows Civera et al. 2008:
+// σ_ρ = ratio·ρ. For pose_prior the state Jacobian keeps only the attitude: the plane is
+// placed by the prior, so the filter must not learn p_z from it (the paper's visual-only
+// scale stays unobserved).
 namespace sirvio {
-
-struct PlaneDepth {
-  bool valid = false;  // false when the ray misses the plane in front of the camera
-  double rho = 0.0;
-  Eigen::Matrix<double, 1, 6> J_pose = Eigen::Matrix<double, 1, 6>::Zero();  // [δp δθ] of T_WIa
-  Eigen::RowVector2d J_z = Eigen::RowVector2d::Zero();                        // (α, β)
-  double J_range = 0.0;                                                       // lrf_plane only
-};
-
-// pose_prior when range is empty (plane height h), lrf_plane otherwise.
-PlaneDepth planeInverseDepth(const Eigen::Isometry3d& T_WIa, const Eigen::Isometry3d& T_IC,
-                             const Eigen::Vector2d& z, double h,
-                             const std::optional<double>& range, const LrfBeam& beam);
 
 // What the initialization needs from the measurements.
 struct DepthPrior {

@@ -33,7 +33,8 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
   std::map<uint64_t, uint64_t> moved;  // track → new anchor
   for (const auto& [track, f] : window.features) {
     if (f.anchor != oldest) continue;
-    auto anchor = options.keep_tracked_features ? nextAnchor(window, f, T_IC) : std::nullopt;
+    auto anchor =
+        options.keepsTrackedFeatures() ? nextAnchor(window, f, T_IC) : std::nullopt;
     // The change of variable is also taken at the linearization point: it must exist there.
     const bool fej = options.first_estimate_jacobians;
     if (anchor &&
@@ -135,6 +136,8 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
     }
     problem.AddResidualBlock(f->cost.get(), f->loss.get(), params);
     ++report.factors;
+    if (f->type == WindowFactor::Type::kRangeFacet && f->blocks.front().id != oldest)
+      window.frames.at(f->blocks.front().id).facet_in_prior = true;
   }
   ceres::Problem::EvaluateOptions eo;
   std::vector<BlockRef> kept;
@@ -231,8 +234,11 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
   for (const BlockRef& b : marg) {
     if (b.kind != BlockRef::Kind::kFeature) continue;
     ++report.features;
+    // Its observations up to the newest image are in the prior now.
+    window.retired_tracks[b.id] = window.features.at(b.id).is_range_feature
+                                      ? WindowState::kRetiredForGood
+                                      : newest.frame;
     window.features.erase(b.id);
-    window.retired_tracks.insert(b.id);
   }
   const Eigen::Isometry3d T_0 = isometryFromPoseBlock(window.frames.at(oldest).pose);
   for (const auto& [track, anchor] : moved) {
@@ -249,7 +255,7 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
     f.anchor = anchor;
     f.anchor_uv = a.obs.at(track);
     f.bearing_from_beam = false;
-    f.range_in_prior = f.range_in_prior || f.is_range_feature;
+    f.first_anchor_factors_in_prior = true;
     ++report.moved;
   }
   links.erase(oldest);

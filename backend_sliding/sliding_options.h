@@ -29,6 +29,13 @@ struct SlidingOptions {
   double ground_height = 0.0;              // m: z_W of the pose-prior plane
   double constant_inverse_depth = 1e-3;    // 1/m, depth_init constant
   double min_inverse_depth = 1e-6;         // 1/m: refuse features farther than 1/this
+  // The planar depth of a new ordinary feature is a measurement, as in the EKF's state
+  // augmentation: a prior factor with Civera's σ_ρ = depth_sigma_ratio·ρ on its anchor
+  // (factors/plane_depth_prior_factor.h). Off, the plane gives only the starting value, and
+  // between range features the scale rests on the marginalization prior alone
+  // (docs/sliding_window.md, "Depth prior").
+  bool depth_prior = true;
+  double depth_sigma_ratio = 0.5;  // as ekf.depth_sigma_ratio
 
   // Solver.
   int max_iterations = 10;
@@ -45,10 +52,15 @@ struct SlidingOptions {
   bool first_estimate_jacobians = true;  // linearize marginalized factors at the prior's x_lin
   // A still-tracked feature whose anchor leaves keeps its block, anchored at the next
   // keyframe that sees it, with the information of the leaving state's factors in the prior
-  // (OpenVINS, Basalt); off, it is marginalized with the state and retires. Off by default:
-  // without the LRF the prior then gains scale information it cannot have (σ_ε 0.026
-  // against 0.13 when retiring, docs/sliding_window.md, "Limits").
-  bool keep_tracked_features = false;
+  // (OpenVINS, Basalt, and the EKF's SLAM features); else it is marginalized with the state
+  // and retires. auto: on with the LRF, off without. Retiring, the window loses the long
+  // tracks that hold the attitude at 12 km: the 200 s scale test drifted to 20–60 m/s.
+  // Without the LRF, keeping them gives the prior scale information nothing measures
+  // (σ_ε 0.026 against 0.13; docs/sliding_window.md, "Limits").
+  std::string keep_tracked_features = "auto";  // auto | on | off
+  // A track whose feature retired with its anchor may return as a new feature, from the
+  // images after those whose observations went into the prior (nothing counted twice).
+  bool readmit_tracks = true;
   // Relative pivot of the column-scaled QR below which a marginalized direction counts as
   // unobserved. Small: at 12 km the global position's information is 1e-8 of a pose
   // column's, and it must survive.
@@ -61,6 +73,11 @@ struct SlidingOptions {
   // smoother (as ekf.max_imu_gap stops the EKF), and a frame this long after the last IMU
   // sample is refused.
   double max_imu_gap = 1.0;
+
+  bool keepsTrackedFeatures() const {
+    if (keep_tracked_features != "auto") return keep_tracked_features == "on";
+    return lrf_mode != "none";
+  }
 
   // The depth initialization in effect: pose_prior without LRF, lrf_plane with it.
   std::string depthInit() const {
@@ -95,6 +112,10 @@ struct SlidingOptions {
             Check::positive());
     v.field("min_inverse_depth", min_inverse_depth, "1/m; farther features are refused",
             Check::positive());
+    v.field("depth_prior", depth_prior,
+            "a new feature's plane depth enters as a prior factor (else: a starting value)");
+    v.field("depth_sigma_ratio", depth_sigma_ratio, "sigma_rho / rho of the depth prior",
+            Check::positive());
     v.field("max_iterations", max_iterations, "solver iterations per frame", Check::atLeast(1));
     v.field("max_solver_time", max_solver_time, "s per solve, 0: no wall-clock budget",
             Check::nonNegative());
@@ -104,7 +125,11 @@ struct SlidingOptions {
     v.field("first_estimate_jacobians", first_estimate_jacobians,
             "marginalize at the blocks' first linearization point");
     v.field("keep_tracked_features", keep_tracked_features,
-            "a tracked feature whose anchor leaves moves its anchor to the next keyframe");
+            "auto (on with the LRF) | on | off: a tracked feature whose anchor leaves moves "
+            "its anchor to the next keyframe",
+            Check::oneOf({"auto", "on", "off"}));
+    v.field("readmit_tracks", readmit_tracks,
+            "a retired feature's track may return as a new feature from later images");
     v.field("marginalization_rank_tolerance", marginalization_rank_tolerance,
             "relative QR pivot below which a marginalized direction is unobserved",
             Check::positive());

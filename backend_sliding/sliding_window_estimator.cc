@@ -12,7 +12,6 @@
 
 #include "backend_sliding/covariance_recovery.h"
 #include "backend_sliding/estimator_access.h"
-#include "backend_sliding/feature_depth.h"
 #include "backend_sliding/marginalizer.h"
 #include "backend_sliding/window_factors.h"
 #include "backend_sliding/window_state.h"
@@ -22,6 +21,8 @@
 #include "core/time.h"
 #include "factors/anchored_inverse_depth.h"
 #include "factors/imu_factor.h"
+#include "factors/plane_depth_prior_factor.h"
+#include "factors/plane_inverse_depth.h"
 #include "factors/range_feature_factor.h"
 
 namespace sirvio {
@@ -246,11 +247,38 @@ class SlidingWindowEstimator::Impl {
     return options_.ground_height;
   }
 
-  std::optional<double> initialInverseDepth(const WindowFrame& anchor,
-                                            const Eigen::Vector2d& uv) const {
-    if (options_.depthInit() == "constant") return options_.constant_inverse_depth;
-    const Eigen::Isometry3d T_WC = isometryFromPoseBlock(anchor.pose) * sensors_.camera.T_IC;
-    return inverseDepthToHorizontalPlane(T_WC, uv, planeHeightForDepth());
+  // A new feature's inverse depth: lrf_plane through the anchor image's own LRF hit point,
+  // with depth_prior on also a measurement (factors/plane_depth_prior_factor.h) as in the
+  // EKF's augmentation (backend_ekf/feature_init.h). An anchor image without a reading takes
+  // the plane through the newest hit point, and pose_prior the prior's ground plane, as a
+  // starting value only: the pose-prior plane is placed by the estimated altitude, and as a
+  // factor it gave the prior scale information nothing measured (without the LRF, σ_ε 0.041
+  // against 0.13 after 40 s of the scale test; docs/sliding_window.md, "Depth prior").
+  struct InitialDepth {
+    double rho = 0.0;
+    std::optional<PlaneDepthPrior> prior;
+  };
+  std::optional<InitialDepth> initialInverseDepth(const WindowFrame& anchor,
+                                                  const Eigen::Vector2d& uv) const {
+    const std::string mode = options_.depthInit();
+    if (mode == "constant") return InitialDepth{options_.constant_inverse_depth, std::nullopt};
+    const Eigen::Isometry3d T_WIa = isometryFromPoseBlock(anchor.pose);
+    const Eigen::Isometry3d& T_IC = sensors_.camera.T_IC;
+    const bool own_reading = mode == "lrf_plane" && anchor.range.has_value();
+    const PlaneDepth d =
+        own_reading ? planeInverseDepth(T_WIa, T_IC, uv, 0.0, anchor.range, beam_)
+                    : planeInverseDepth(T_WIa, T_IC, uv, planeHeightForDepth(), std::nullopt, beam_);
+    if (!d.valid) return std::nullopt;
+    InitialDepth out{d.rho, std::nullopt};
+    if (!options_.depth_prior || !own_reading) return out;
+    PlaneDepthPrior prior;
+    prior.plane = PlaneDepthPrior::Plane::kLrfHit;
+    prior.range = *anchor.range;
+    const double sigma_plane = options_.depth_sigma_ratio * d.rho;
+    const double sigma_from_range = d.J_range * sensors_.lrf.sigma;
+    prior.sigma = std::sqrt(sigma_plane * sigma_plane + sigma_from_range * sigma_from_range);
+    out.prior = prior;
+    return out;
   }
 
   void addRangeFeatures(const FrameTracks& mature, uint64_t frame_index);
@@ -413,7 +441,7 @@ void SlidingWindowEstimator::Impl::addRangeFeatures(const FrameTracks& mature,
     if (!anchor) {
       LOG(WARNING) << "sliding: range feature " << o.track_id << " created at image "
                    << creation << ", no longer in the window: not used";
-      window_.retired_tracks.insert(o.track_id);
+      window_.retireForGood(o.track_id);
       ++range_lost_;
       continue;
     }
@@ -421,7 +449,7 @@ void SlidingWindowEstimator::Impl::addRangeFeatures(const FrameTracks& mature,
     const RangeFeatureInit init =
         initRangeFeature(o.range, sensors_.lrf.sigma, beam_, builder_.pixelSigmaNormalized());
     if (!init.valid) {
-      window_.retired_tracks.insert(o.track_id);
+      window_.retireForGood(o.track_id);
       ++range_lost_;
       continue;
     }
@@ -440,13 +468,21 @@ void SlidingWindowEstimator::Impl::addRangeFeatures(const FrameTracks& mature,
 }
 
 // Mature ordinary tracks fill the free slots, longest first, anchored at the oldest window
-// state that saw them (not the one about to leave), with depth from depth_init.
+// state that saw them (not the one about to leave), with depth from depth_init. A track
+// whose feature was marginalized comes back as a new feature from the images after its
+// observations in the prior: at 12 km the image moves ~1 px/s, tracks outlive the window by
+// minutes, and without this the window ran out of features 20 s into the scale test.
 void SlidingWindowEstimator::Impl::addOrdinaryFeatures(const FrameTracks& mature) {
   int used = static_cast<int>(window_.features.size());
   std::vector<const Observation*> candidates;
+  auto usedUpTo = [&](uint64_t track) -> uint64_t {  // newest image already used, 0: none
+    const auto r = window_.retired_tracks.find(track);
+    if (r == window_.retired_tracks.end()) return 0;
+    return options_.readmit_tracks ? r->second : WindowState::kRetiredForGood;
+  };
   for (const Observation& o : mature.obs)
     if (!o.is_range_feature && !window_.features.count(o.track_id) &&
-        !window_.retired_tracks.count(o.track_id))
+        usedUpTo(o.track_id) != WindowState::kRetiredForGood)
       candidates.push_back(&o);
   std::stable_sort(candidates.begin(), candidates.end(),
                    [](const Observation* a, const Observation* b) {
@@ -457,7 +493,8 @@ void SlidingWindowEstimator::Impl::addOrdinaryFeatures(const FrameTracks& mature
     if (used >= options_.max_features) break;
     WindowFrame* anchor = nullptr;
     int seen = 0;
-    for (auto it = window_.frames.begin(); it != window_.frames.end(); ++it) {
+    const uint64_t used_up_to = usedUpTo(o->track_id);
+    for (auto it = window_.frames.upper_bound(used_up_to); it != window_.frames.end(); ++it) {
       if (full && it == window_.frames.begin()) continue;
       if (!it->second.obs.count(o->track_id)) continue;
       if (!anchor) anchor = &it->second;
@@ -465,9 +502,9 @@ void SlidingWindowEstimator::Impl::addOrdinaryFeatures(const FrameTracks& mature
     }
     if (!anchor || seen < 2) continue;
     const Eigen::Vector2d uv = anchor->obs.at(o->track_id);
-    const auto rho = initialInverseDepth(*anchor, uv);
-    if (!rho || *rho < options_.min_inverse_depth) {
-      window_.retired_tracks.insert(o->track_id);
+    const auto depth = initialInverseDepth(*anchor, uv);
+    if (!depth || depth->rho < options_.min_inverse_depth) {
+      window_.retireForGood(o->track_id);
       continue;
     }
     WindowFeature wf;
@@ -475,8 +512,9 @@ void SlidingWindowEstimator::Impl::addOrdinaryFeatures(const FrameTracks& mature
     wf.anchor = anchor->frame;
     wf.block[0] = uv.x();
     wf.block[1] = uv.y();
-    wf.block[2] = *rho;
+    wf.block[2] = depth->rho;
     wf.anchor_uv = uv;
+    wf.depth_prior = depth->prior;
     window_.features.emplace(wf.track, wf);
     ++used;
   }

@@ -4,6 +4,7 @@
 
 #include "factors/imu_factor.h"
 #include "factors/marginalization_prior.h"
+#include "factors/plane_depth_prior_factor.h"
 #include "factors/pose_manifold.h"
 #include "factors/range_facet_factor.h"
 #include "factors/range_feature_factor.h"
@@ -88,7 +89,15 @@ void WindowFactorBuilder::addFeatureFactors(WindowState& window, const WindowFea
                     loss_, {BlockRef::pose(f.anchor), BlockRef::pose(it->first), feature}});
     ++counts->reprojection;
   }
-  if (f.is_range_feature && !f.range_in_prior && options_.lrf_mode == "range_feature") {
+  if (f.first_anchor_factors_in_prior) return;
+  if (f.depth_prior) {
+    out->push_back({WindowFactor::Type::kDepthPrior,
+                    std::make_shared<PlaneDepthPriorCostFunction>(*f.depth_prior,
+                                                                  sensors_.camera.T_IC, beam_),
+                    nullptr, {BlockRef::pose(f.anchor), feature}});
+    ++counts->depth_prior;
+  }
+  if (f.is_range_feature && options_.lrf_mode == "range_feature") {
     out->push_back({WindowFactor::Type::kRangeFeature,
                     std::make_shared<RangeFeatureCostFunction>(f.range, sensors_.lrf.sigma, beam_),
                     nullptr, {feature}});
@@ -102,7 +111,7 @@ void WindowFactorBuilder::addFeatureFactors(WindowState& window, const WindowFea
 void WindowFactorBuilder::addFacetFactors(WindowState& window, std::vector<WindowFactor>* out,
                                           FactorCounts* counts) const {
   for (auto& [frame, state] : window.frames) {
-    if (!state.range) continue;
+    if (!state.range || state.facet_in_prior) continue;
     const auto lrf_px = beam_.pixel(camera_, *state.range);
     if (!lrf_px) continue;
     const Eigen::Isometry3d T_WC =

@@ -22,7 +22,7 @@
 namespace sirvio {
 
 struct WindowFactor {
-  enum class Type { kPrior, kImu, kReprojection, kAnchor, kRangeFeature, kRangeFacet };
+  enum class Type { kPrior, kImu, kReprojection, kAnchor, kRangeFeature, kRangeFacet, kDepthPrior };
   Type type = Type::kPrior;
   std::shared_ptr<ceres::CostFunction> cost;
   std::shared_ptr<ceres::LossFunction> loss;  // may be null
@@ -33,7 +33,8 @@ struct WindowFactor {
 using ImuLinks = std::map<uint64_t, std::shared_ptr<ImuPreintegration>>;
 
 struct FactorCounts {
-  int imu = 0, reprojection = 0, range_feature = 0, range_facet = 0, facets_refused = 0;
+  int imu = 0, reprojection = 0, range_feature = 0, range_facet = 0, facets_refused = 0,
+      depth_prior = 0;
 };
 
 class WindowFactorBuilder {

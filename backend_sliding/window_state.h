@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -13,6 +14,7 @@
 #include "factors/imu_preintegration.h"
 #include "factors/marginalization_prior.h"
 #include "factors/parameter_ids.h"
+#include "factors/plane_depth_prior_factor.h"
 
 // The smoother's window: the states (keyframes, and the newest frame while it is not yet
 // known to be one), the SLAM features and the marginalization prior, all keyed by the typed
@@ -34,6 +36,9 @@ struct WindowFrame {
   // at the oldest window frame that saw it, with all its window observations.
   std::unordered_map<uint64_t, Eigen::Vector2d> obs;
   std::optional<double> range;  // the LRF reading at this image
+  // Its range facet went into the prior (with a vertex feature that left): the reading is
+  // used, and no new facet is built from it.
+  bool facet_in_prior = false;
   // First-estimate linearization points, set when a block first enters a Schur-complement
   // prior; marginalizations linearize every factor at these (OKVIS, Basalt).
   std::optional<Vector7> pose_lin;
@@ -50,9 +55,13 @@ struct WindowFeature {
   double block[3];
   bool is_range_feature = false;
   double range = 0.0;  // LRF range of a range feature at its anchor (creation) frame
-  // Its anchor moved once its first anchor left: the range factor, measured from the first
-  // anchor's camera, is in the prior since.
-  bool range_in_prior = false;
+  // The depth prior of a new ordinary feature (factors/plane_depth_prior_factor.h), on its
+  // first anchor; empty for range features and for depth_init constant.
+  std::optional<PlaneDepthPrior> depth_prior;
+  // Its anchor moved once its first anchor left: the factors measured at the first anchor
+  // (the range factor, from its camera; the depth prior, on its attitude) are in the prior
+  // since.
+  bool first_anchor_factors_in_prior = false;
   // A range feature whose creation image carried no observation of it (the front-end's
   // look-ahead): its anchor bearing is the LRF beam's, constrained with the pixel σ.
   bool bearing_from_beam = false;
@@ -100,7 +109,13 @@ struct WindowState {
   std::map<uint64_t, WindowFrame> frames;        // by image index, oldest first
   std::map<uint64_t, WindowFeature> features;    // by track id
   std::optional<WindowPrior> prior;
-  std::set<uint64_t> retired_tracks;  // marginalized or refused: never used again
+  // Tracks that left the window or were refused, with the newest image whose observation of
+  // them is used (in a factor or the prior): an ordinary feature marginalized with its anchor
+  // may come back as a new feature from the later images alone (sliding.readmit_tracks);
+  // a refused track or a range feature (its one reading) is kRetiredForGood.
+  static constexpr uint64_t kRetiredForGood = std::numeric_limits<uint64_t>::max();
+  std::map<uint64_t, uint64_t> retired_tracks;
+  void retireForGood(uint64_t track) { retired_tracks[track] = kRetiredForGood; }
 
   double* block(const BlockRef& b);
   // The value a marginalization linearizes a block at: its first estimate when it has one

@@ -21,36 +21,6 @@ const LrfBeam kBeam = [] {
   return LrfBeam(T);
 }();
 
-TEST(FeatureInitTest, PlaneDepthJacobiansAreNumeric) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (nadir() * so3::ExpQuaternion(Eigen::Vector3d(0.05, -0.03, 0.7))).toRotationMatrix();
-  T.translation() = Eigen::Vector3d(3.0, 4.0, 1200.0);
-  const Eigen::Vector2d z(0.2, -0.3);
-  for (const std::optional<double> range : {std::optional<double>(), std::optional<double>(1190.0)}) {
-    const PlaneDepth d = planeInverseDepth(T, kTIC, z, 15.0, range, kBeam);
-    ASSERT_TRUE(d.valid);
-    // The flat ground at 15 m is 1185 m below; the ray's depth is close to it.
-    EXPECT_NEAR(1.0 / d.rho, 1185.0, 80.0);
-    auto f_pose = [&](const Eigen::VectorXd& x) {
-      return Eigen::VectorXd::Constant(
-          1, planeInverseDepth(perturbedPose(T, x), kTIC, z, 15.0, range, kBeam).rho);
-    };
-    auto f_z = [&](const Eigen::VectorXd& x) {
-      return Eigen::VectorXd::Constant(
-          1, planeInverseDepth(T, kTIC, z + x, 15.0, range, kBeam).rho);
-    };
-    expectJacobianNear(Eigen::MatrixXd(d.J_pose), f_pose, 6, 1e-6, 1e-4);
-    expectJacobianNear(Eigen::MatrixXd(d.J_z), f_z, 2, 1e-6, 1e-5);
-    if (range) {
-      auto f_r = [&](const Eigen::VectorXd& x) {
-        return Eigen::VectorXd::Constant(
-            1, planeInverseDepth(T, kTIC, z, 15.0, *range + x[0], kBeam).rho);
-      };
-      expectJacobianNear(Eigen::MatrixXd::Constant(1, 1, d.J_range), f_r, 1, 1e-6, 1e-3);
-    }
-  }
-}
-
 // The new block's covariance is the linearized transform of the state's and the
 // measurement's: P_ff = G_x P G_xᵀ + G_z R G_zᵀ + σ_plane², P_fx = G_x P, with G from numeric
 // differentiation of the initialization through the state's boxplus.

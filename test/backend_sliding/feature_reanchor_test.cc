@@ -81,7 +81,7 @@ TEST(FeatureReanchor, AFeatureWhoseAnchorLeavesKeepsItsWorldPointAndItsFactors) 
   const SensorOptions sensors;
   const Eigen::Isometry3d& T_IC = sensors.camera.T_IC;
   SlidingOptions options = test::testOptions();
-  options.keep_tracked_features = true;
+  options.keep_tracked_features = "on";
   Recorded run = runLowFlight(options, sensors);
   WindowState& w = run.window;
   const uint64_t oldest = w.frames.begin()->first;
@@ -126,7 +126,7 @@ TEST(FeatureReanchor, AFeatureWhoseAnchorLeavesKeepsItsWorldPointAndItsFactors) 
                         BlockRef::feature(track)),
               w.prior->blocks.end());
     EXPECT_TRUE(f.block_lin.has_value());
-    EXPECT_EQ(f.range_in_prior, f.is_range_feature);
+    EXPECT_TRUE(f.first_anchor_factors_in_prior);
     // It still has factors: its anchor observation and ≥ 1 reprojection, no range factor
     // (the range, measured from the leaving camera, is in the prior).
     int anchor_factors = 0, reprojections = 0, range = 0;
@@ -145,7 +145,7 @@ TEST(FeatureReanchor, AFeatureWhoseAnchorLeavesKeepsItsWorldPointAndItsFactors) 
 
   // Without keep_tracked_features the same features are eliminated and retire.
   SlidingOptions off = options;
-  off.keep_tracked_features = false;
+  off.keep_tracked_features = "off";
   WindowState w_off = untouched;
   const MarginalizationReport r_off =
       marginalizeOldest(w_off, links_copy, builder.build(w_off, links_copy, &counts), off, T_IC);
@@ -162,7 +162,7 @@ TEST(FeatureReanchor, AFeatureWhoseAnchorLeavesKeepsItsWorldPointAndItsFactors) 
 TEST(FeatureReanchor, RangeFeaturesKeepTheirDepthAfterTheirCreationKeyframe) {
   const SensorOptions sensors;
   SlidingOptions options = test::testOptions();
-  options.keep_tracked_features = true;
+  options.keep_tracked_features = "on";
   Recorded run = runLowFlight(options, sensors);
   EXPECT_GT(run.moved_diagnostic, 0.0);
   const WindowFactorBuilder builder(options, sensors);
@@ -176,7 +176,7 @@ TEST(FeatureReanchor, RangeFeaturesKeepTheirDepthAfterTheirCreationKeyframe) {
       ordinary.push_back(rel_sigma.at(track));
       continue;
     }
-    if (!f.range_in_prior) continue;
+    if (!f.first_anchor_factors_in_prior) continue;
     ++moved_range_features;
     // Against what its range alone says of its depth, σ_r / r.
     worst_range = std::max(worst_range, rel_sigma.at(track) / (sensors.lrf.sigma / f.range));

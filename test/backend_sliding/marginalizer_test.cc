@@ -121,7 +121,7 @@ void checkFixedLagAgainstBatch(bool keep) {
   SensorOptions sensors;
   SlidingOptions options = test::testOptions();
   options.window_size = 100;  // nothing leaves while the window is recorded
-  options.keep_tracked_features = keep;
+  options.keep_tracked_features = keep ? "on" : "off";
   options.keyframe_max_interval = 0.2;
   SlidingWindowEstimator estimator(options, sensors);
   sim::SimulationStream stream(test::lowFlight(2.5), sensors, 11);

@@ -87,6 +87,10 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
   if (reveal_at > 0.0) sim_options.features.max_range_features = 0;
   SlidingOptions options = test::testOptions();
   options.lrf_mode = lrf_mode;
+  // Before a reveal the range features must be the only scale source: the LRF-plane depth
+  // priors of the ordinary features measure it too (10-30 s error 3.0 m/s with them, against
+  // more than 5 without).
+  if (reveal_at > 0.0) options.depth_prior = false;
   // At 12 km and 50 m/s the image moves 1.3 px/s: keyframes 2 s apart give the window 27 px
   // of parallax, and the larger feature budget (40) the information to hold the scale
   // against the attitude-driven velocity drift (docs/sliding_window.md, "Limits").
@@ -98,7 +102,7 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
     options.max_features = 40;
   }
   if (const char* keep = std::getenv("SLIDING_SCALE_KEEP"))
-    options.keep_tracked_features = std::string(keep) != "0";
+    options.keep_tracked_features = std::string(keep) != "0" ? "on" : "off";
   if (const char* seed_env = std::getenv("SLIDING_SCALE_SEED"))
     seed = std::strtoull(seed_env, nullptr, 10);
   SlidingWindowEstimator estimator(options, sensors);

@@ -16,7 +16,7 @@ TEST(SlidingWindowEstimator, NoiseFreeRunConvergesToTheTruth) {
   for (const std::string mode : {"range_feature", "none", "facet"}) {
     SlidingOptions options = test::testOptions();
     options.lrf_mode = mode;
-    options.keep_tracked_features = true;  // the change of anchor must keep the truth too
+    options.keep_tracked_features = "on";  // the change of anchor must keep the truth too
     SlidingWindowEstimator estimator(options, sensors);
     sim::SimulationStream stream(test::noiseFree(test::lowFlight(8.0)), sensors, 3);
     double worst_p = 0.0, worst_v = 0.0, worst_theta = 0.0;
