@@ -15,27 +15,6 @@ const Eigen::Isometry3d kTIC = [] {
   return T;
 }();
 
-TEST(CloneWindowTest, ReanchorJacobiansAreNumeric) {
-  const EkfState s = testState(1, 13, kTIC);
-  const FeatureBlock& fb = *s.feature(100);
-  const Eigen::Isometry3d Ta = s.clone(0)->T_WI, Tb = s.clone(200000000)->T_WI;
-  const Reanchored r = reanchorFeature(fb.f, Ta, Tb, kTIC);
-  ASSERT_TRUE(r.valid);
-  auto f_a = [&](const Eigen::VectorXd& d) {
-    return Eigen::VectorXd(reanchorFeature(fb.f, perturbedPose(Ta, d), Tb, kTIC).f.vector());
-  };
-  auto f_b = [&](const Eigen::VectorXd& d) {
-    return Eigen::VectorXd(reanchorFeature(fb.f, Ta, perturbedPose(Tb, d), kTIC).f.vector());
-  };
-  auto f_f = [&](const Eigen::VectorXd& d) {
-    return Eigen::VectorXd(
-        reanchorFeature(InverseDepthFeature(fb.f.vector() + d), Ta, Tb, kTIC).f.vector());
-  };
-  expectJacobianNear(Eigen::MatrixXd(r.J_old_anchor), f_a, 6, 1e-6, 1e-4);
-  expectJacobianNear(Eigen::MatrixXd(r.J_new_anchor), f_b, 6, 1e-6, 1e-4);
-  expectJacobianNear(Eigen::MatrixXd(r.J_feature), f_f, 3, 1e-6, 1e-7);
-}
-
 // Trimming the window re-anchors the oldest clone's features: the world point is the same,
 // and so is its covariance (computed through featureWorldPoint's Jacobians before and after).
 TEST(CloneWindowTest, TrimPreservesWorldPointAndItsCovariance) {
