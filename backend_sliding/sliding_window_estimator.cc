@@ -253,7 +253,7 @@ class SlidingWindowEstimator::Impl {
   // the plane through the newest hit point, and pose_prior the prior's ground plane, as a
   // starting value only: the pose-prior plane is placed by the estimated altitude, and as a
   // factor it gave the prior scale information nothing measured (without the LRF, σ_ε 0.041
-  // against 0.13 after 40 s of the scale test; docs/sliding_window.md, "Depth prior").
+  // against 0.16 after 40 s of the scale test; docs/sliding_window.md, "Depth prior").
   struct InitialDepth {
     double rho = 0.0;
     std::optional<PlaneDepthPrior> prior;
