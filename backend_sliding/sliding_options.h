@@ -53,11 +53,14 @@ struct SlidingOptions {
   // A still-tracked feature whose anchor leaves keeps its block, anchored at the next
   // keyframe that sees it, with the information of the leaving state's factors in the prior
   // (OpenVINS, Basalt, and the EKF's SLAM features); else it is marginalized with the state
-  // and retires. auto: on with the LRF, off without. Retiring, the window loses the long
-  // tracks that hold the attitude at 12 km: the 200 s scale test drifted to 20–60 m/s.
-  // Without the LRF, keeping them gives the prior scale information nothing measures
-  // (σ_ε 0.026 against 0.13; docs/sliding_window.md, "Limits").
-  std::string keep_tracked_features = "auto";  // auto | on | off
+  // and retires (its track may come back, readmit_tracks). auto: on with the LRF. Off by
+  // default: on, the prior becomes overconfident on the descents (4 of the first 6 Monte
+  // Carlo runs diverged with range features, attitude NEES in the thousands; 0 of 6 off), and
+  // without the LRF it gains scale information nothing measures (σ_ε 0.026 against 0.13).
+  // Its price: retiring, the window loses the long tracks that hold the attitude at 12 km,
+  // and the 200 s scale test drifts to 24 m/s (0.32 with it on). docs/sliding_window.md,
+  // "Limits".
+  std::string keep_tracked_features = "off";  // off | on | auto
   // A track whose feature retired with its anchor may return as a new feature, from the
   // images after those whose observations went into the prior (nothing counted twice).
   bool readmit_tracks = true;
@@ -125,7 +128,7 @@ struct SlidingOptions {
     v.field("first_estimate_jacobians", first_estimate_jacobians,
             "marginalize at the blocks' first linearization point");
     v.field("keep_tracked_features", keep_tracked_features,
-            "auto (on with the LRF) | on | off: a tracked feature whose anchor leaves moves "
+            "off | on | auto (on with the LRF): a tracked feature whose anchor leaves moves "
             "its anchor to the next keyframe",
             Check::oneOf({"auto", "on", "off"}));
     v.field("readmit_tracks", readmit_tracks,
