@@ -5,43 +5,109 @@
 #include <glog/logging.h>
 
 #include <Eigen/QR>
+#include <algorithm>
+#include <numeric>
+#include <vector>
 
 namespace sirvio {
+namespace {
+
+// R of the QR of J (m × n, m ≥ n) whose rows are sorted by their first non-zero column, in
+// panels of columns [starts[k], starts[k+1]): a panel's Householder reflections act only on
+// the unfinished rows that are non-zero in it, and a row takes part only from its first
+// column on. The window's Jacobian is a staircase (a reprojection row starts at its
+// feature, an IMU row at its link's first state, and every row of the newest state comes
+// last), so this does a fraction of a dense QR's work. R is the dense QR's up to the signs
+// of its rows. Returns false when a panel has fewer rows than columns (rank-deficient J).
+bool staircaseR(Eigen::MatrixXd& J, const std::vector<int>& first_column,
+                const std::vector<int>& starts) {
+  const int m = static_cast<int>(J.rows()), n = static_cast<int>(J.cols());
+  int entered = 0;  // rows [0, entered) have their first column before the panel's end
+  for (size_t k = 0; k + 1 < starts.size(); ++k) {
+    const int c0 = starts[k], c1 = starts[k + 1], w = c1 - c0;
+    while (entered < m && first_column[entered] < c1) ++entered;
+    // Rows c0.. are unfinished: gather those non-zero in the panel at the top.
+    int active = c0;
+    for (int r = c0; r < entered; ++r)
+      if (!J.block(r, c0, 1, w).isZero(0.0)) {
+        if (r != active) J.row(r).swap(J.row(active));
+        ++active;
+      }
+    const int rows = active - c0;
+    if (rows < w) return false;
+    Eigen::HouseholderQR<Eigen::MatrixXd> qr(J.block(c0, c0, rows, w));
+    if (c1 < n) J.block(c0, c1, rows, n - c1).applyOnTheLeft(qr.householderQ().adjoint());
+    J.block(c0, c0, rows, w) = qr.matrixQR().triangularView<Eigen::Upper>();
+  }
+  return true;
+}
+
+}  // namespace
 
 NewestCovariance newestStateCovariance(ceres::Problem& problem, WindowState& window) {
   NewestCovariance out;
   WindowFrame& newest = window.newest();
   ceres::Problem::EvaluateOptions eo;
-  for (auto& [track, f] : window.features) eo.parameter_blocks.push_back(f.block);
+  // Panels: one per feature, one per older state (pose and speed-bias together), the newest
+  // state last.
+  std::vector<int> starts = {0};
+  for (auto& [track, f] : window.features) {
+    eo.parameter_blocks.push_back(f.block);
+    starts.push_back(starts.back() + problem.ParameterBlockTangentSize(f.block));
+  }
   for (auto& [id, f] : window.frames)
     if (id != newest.frame) {
       eo.parameter_blocks.push_back(f.pose);
       eo.parameter_blocks.push_back(f.speed_bias);
+      starts.push_back(starts.back() + problem.ParameterBlockTangentSize(f.pose) +
+                       problem.ParameterBlockTangentSize(f.speed_bias));
     }
   eo.parameter_blocks.push_back(newest.pose);
   eo.parameter_blocks.push_back(newest.speed_bias);
+  starts.push_back(starts.back() + 15);
   ceres::CRSMatrix crs;
   if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &crs)) {
     out.failure = "a factor cannot be evaluated at the solution";
     return out;
   }
-  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
-  for (int r = 0; r < crs.num_rows; ++r)
-    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) J(r, crs.cols[k]) = crs.values[k];
-  const Eigen::VectorXd norms = J.colwise().norm();
-  if (!(norms.minCoeff() > 0.0) || !norms.allFinite() || J.rows() < J.cols()) {
+  const int m = crs.num_rows, n = crs.num_cols;
+  CHECK_EQ(n, starts.back());
+  // Column scales D: unit column norms.
+  Eigen::VectorXd norms = Eigen::VectorXd::Zero(n);
+  std::vector<int> first_column(m, n);
+  for (int r = 0; r < m; ++r)
+    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) {
+      norms[crs.cols[k]] += crs.values[k] * crs.values[k];
+      if (crs.values[k] != 0.0) first_column[r] = std::min(first_column[r], crs.cols[k]);
+    }
+  norms = norms.cwiseSqrt();
+  if (!(norms.minCoeff() > 0.0) || !norms.allFinite() || m < n) {
     out.failure = "information matrix singular (a state or feature without information)";
     return out;
   }
   const Eigen::VectorXd d = norms.cwiseInverse();
-  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(J * d.asDiagonal());
-  const int n = static_cast<int>(J.cols());
+  std::vector<int> order(m);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return first_column[a] < first_column[b]; });
+  Eigen::MatrixXd JD = Eigen::MatrixXd::Zero(m, n);
+  std::vector<int> sorted_first(m);
+  for (int i = 0; i < m; ++i) {
+    const int r = order[i];
+    sorted_first[i] = first_column[r];
+    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k)
+      JD(i, crs.cols[k]) = crs.values[k] * d[crs.cols[k]];
+  }
+  if (!staircaseR(JD, sorted_first, starts)) {
+    out.failure = "information matrix not positive definite (rank-deficient Jacobian)";
+    return out;
+  }
+  const double max_pivot = JD.topRows(n).diagonal().cwiseAbs().maxCoeff();
   const Eigen::Matrix<double, 15, 15> R_nn =
-      qr.matrixQR().block(n - 15, n - 15, 15, 15).triangularView<Eigen::Upper>();
-  if (!(R_nn.diagonal().cwiseAbs().minCoeff() >
-        1e-12 * qr.matrixQR().diagonal().cwiseAbs().maxCoeff())) {
+      JD.block(n - 15, n - 15, 15, 15).triangularView<Eigen::Upper>();
+  if (!(R_nn.diagonal().cwiseAbs().minCoeff() > 1e-12 * max_pivot)) {
     VLOG(1) << "sliding: newest-state pivots " << R_nn.diagonal().transpose() << " of max "
-            << qr.matrixQR().diagonal().cwiseAbs().maxCoeff();
+            << max_pivot;
     out.failure = "information matrix not positive definite (rank-deficient Jacobian)";
     return out;
   }

@@ -43,9 +43,10 @@ struct SlidingOptions {
   // so by default the iteration count alone bounds a solve and the same input gives the
   // same numbers.
   double max_solver_time = 0.0;
-  // sparse_schur | sparse_normal_cholesky; Schur measured faster at K = 10 with 15 features
-  // (bench/sliding_bench, docs/sliding_window.md).
-  std::string linear_solver = "sparse_schur";
+  // dense_schur | sparse_schur | sparse_normal_cholesky. The reduced system of K = 10
+  // states is 150 × 150 and nearly dense: Ceres' dense Schur measured fastest at 15 features
+  // (bench/sliding_bench, docs/sliding_window.md, "Speed"), SuiteSparse's is level at 50.
+  std::string linear_solver = "dense_schur";
   int num_threads = 1;
 
   // Marginalization.
@@ -122,8 +123,9 @@ struct SlidingOptions {
     v.field("max_iterations", max_iterations, "solver iterations per frame", Check::atLeast(1));
     v.field("max_solver_time", max_solver_time, "s per solve, 0: no wall-clock budget",
             Check::nonNegative());
-    v.field("linear_solver", linear_solver, "sparse_normal_cholesky | sparse_schur",
-            Check::oneOf({"sparse_normal_cholesky", "sparse_schur"}));
+    v.field("linear_solver", linear_solver,
+            "sparse_normal_cholesky | sparse_schur | dense_schur",
+            Check::oneOf({"sparse_normal_cholesky", "sparse_schur", "dense_schur"}));
     v.field("num_threads", num_threads, "solver threads", Check::atLeast(1));
     v.field("first_estimate_jacobians", first_estimate_jacobians,
             "marginalize at the blocks' first linearization point");

@@ -532,8 +532,9 @@ bool SlidingWindowEstimator::Impl::solveAndRecover(double t) {
   auto problem = builder_.problem(window_, factors_);
 
   ceres::Solver::Options so;
-  so.linear_solver_type = options_.linear_solver == "sparse_schur" ? ceres::SPARSE_SCHUR
-                                                                   : ceres::SPARSE_NORMAL_CHOLESKY;
+  so.linear_solver_type = options_.linear_solver == "sparse_schur"  ? ceres::SPARSE_SCHUR
+                          : options_.linear_solver == "dense_schur" ? ceres::DENSE_SCHUR
+                                                                    : ceres::SPARSE_NORMAL_CHOLESKY;
   so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
   so.max_num_iterations = options_.max_iterations;
   if (options_.max_solver_time > 0.0) so.max_solver_time_in_seconds = options_.max_solver_time;

@@ -50,7 +50,8 @@ void BM_SlidingKeyframe(benchmark::State& state) {
   SlidingOptions options;
   options.window_size = static_cast<int>(state.range(0));
   options.max_features = static_cast<int>(state.range(1));
-  options.linear_solver = state.range(2) ? "sparse_schur" : "sparse_normal_cholesky";
+  const char* solvers[] = {"sparse_normal_cholesky", "sparse_schur", "dense_schur"};
+  options.linear_solver = solvers[state.range(2)];
   double solve = 0, marg = 0, cov = 0, cpu = 0;
   int keyframes = 0;
   for (auto _ : state) {
@@ -89,14 +90,18 @@ void BM_SlidingKeyframe(benchmark::State& state) {
   state.counters["cpu_ms_per_keyframe"] = cpu / keyframes;
 }
 
-// Args: window K, max features, linear solver (0 sparse normal Cholesky, 1 sparse Schur).
+// Args: window K, max features, linear solver (0 sparse normal Cholesky, 1 sparse Schur,
+// 2 dense Schur).
 BENCHMARK(BM_SlidingKeyframe)
     ->Args({10, 15, 0})
     ->Args({10, 15, 1})
-    ->Args({15, 15, 0})
+    ->Args({10, 15, 2})
+    ->Args({15, 15, 1})
+    ->Args({15, 15, 2})
     ->Args({10, 50, 0})
     ->Args({10, 50, 1})
-    ->Args({15, 50, 0})
+    ->Args({10, 50, 2})
+    ->Args({15, 50, 2})
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
 

@@ -75,7 +75,10 @@ double priorYawSigma(const WindowState& w) {
 }
 
 ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duration,
-                      double reveal_at = 0.0) {
+                      double reveal_at = 0.0, bool noise_free = false,
+                      bool move_anchors = false) {
+  // noise_free: no IMU, LRF or pixel noise and a prior at the truth (no 20% error);
+  // move_anchors: keep_tracked_features on.
   const ConfigFile config =
       ConfigFile::load(std::string(SIRVIO_SOURCE_DIR) + "/config/scale_test.yaml");
   sim::SimOptions sim_options;
@@ -85,6 +88,7 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
   sim_options.mode = "features";
   sim_options.duration = duration;
   if (reveal_at > 0.0) sim_options.features.max_range_features = 0;
+  if (noise_free) sim_options = test::noiseFree(sim_options);
   SlidingOptions options = test::testOptions();
   options.lrf_mode = lrf_mode;
   // Before a reveal the range features must be the only scale source: the LRF-plane depth
@@ -95,14 +99,16 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
   // of parallax, and the larger feature budget (40) the information to hold the scale
   // against the attitude-driven velocity drift (docs/sliding_window.md, "Limits").
   // Measuring knobs, without editing: SLIDING_SCALE_DEFAULTS=1 keeps the default keyframe
-  // interval and feature budget, SLIDING_SCALE_KEEP=0 retires features with their
-  // anchor, and a seed no test uses can be tried with SLIDING_SCALE_SEED=2.
+  // interval and feature budget, SLIDING_SCALE_KEEP=1 moves the anchors of tracked
+  // features (keep_tracked_features on; 0: off, the default), and a seed no test uses can
+  // be tried with SLIDING_SCALE_SEED=2.
   if (!std::getenv("SLIDING_SCALE_DEFAULTS")) {
     options.keyframe_max_interval = 2.0;
     options.max_features = 40;
   }
   if (const char* keep = std::getenv("SLIDING_SCALE_KEEP"))
     options.keep_tracked_features = std::string(keep) != "0" ? "on" : "off";
+  if (move_anchors) options.keep_tracked_features = "on";
   if (const char* seed_env = std::getenv("SLIDING_SCALE_SEED"))
     seed = std::strtoull(seed_env, nullptr, 10);
   SlidingWindowEstimator estimator(options, sensors);
@@ -118,6 +124,7 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
   hooks.prior_covariance = P;
   hooks.make_prior = [&](const NavState& truth) {
     NavState s = truth;
+    if (noise_free) return s;
     s.p_WI.z() *= 1.2;  // flat ground at z = 0: 20% altitude error
     s.v_WI *= 1.2;
     out.initial_v_error = (s.v_WI - truth.v_WI).norm();
@@ -214,6 +221,26 @@ TEST(SlidingScaleTest, WithoutTheLrfTheScaleErrorStaysAndThePriorDoesNotLockIt) 
   // leaves scale free: no more than the initial prior's 20% (σ_v 10 m/s at 50 m/s) said.
   std::printf("prior scale sigma without the LRF: %.4f\n", run.prior_scale_sigma);
   EXPECT_GT(run.prior_scale_sigma, 0.1);
+}
+
+// Moving a tracked feature's anchor (keep_tracked_features on) is an exact change of
+// variable: on a noise-free flight started at the truth, where every factor is linearized at
+// the truth and the scale and yaw gauges are exact null directions, the prior after 40 s
+// holds no more on either than the initial prior did (σ_v 10 m/s at 50 m/s: σ_ε 0.2; yaw
+// 0.01 rad). Measured 0.1992 and 0.0100; with the anchor-change Jacobian of the new anchor
+// dropped, 0.0029 and 0.0010. With noise the same flight gives σ_ε 0.026 (0.16 retiring the
+// features): the information moved anchors add comes from linearization points, not from
+// the change of variable (docs/sliding_window.md, "Limits").
+TEST(SlidingScaleTest, MovedAnchorsAddNoGaugeInformationOnANoiseFreeFlight) {
+  const ScaleRun run =
+      runScaleTest("none", 1, 40.0, 0.0, /*noise_free=*/true, /*move_anchors=*/true);
+  ASSERT_FALSE(run.diverged);
+  std::printf("noise-free, moved anchors: prior sigma_eps %.4f, yaw sigma %.4f\n",
+              run.prior_scale_sigma, run.prior_yaw_sigma);
+  EXPECT_GT(run.prior_scale_sigma, 0.19);
+  EXPECT_GT(run.prior_yaw_sigma, 0.0099);
+  // Started at the truth with exact data, the estimate stays there.
+  for (const auto& [s, e] : run.v_error) EXPECT_LT(e, 1e-3) << "second " << s;
 }
 
 }  // namespace
