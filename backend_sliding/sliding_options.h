@@ -51,6 +51,9 @@ struct SlidingOptions {
 
   // Marginalization.
   bool first_estimate_jacobians = true;  // linearize marginalized factors at the prior's x_lin
+  // The window's own factors also take their Jacobians at the first estimates of the blocks
+  // in the prior, residuals at the current values (Basalt; factors/first_estimate_cost.h).
+  bool first_estimate_window = false;
   // A still-tracked feature whose anchor leaves keeps its block, anchored at the next
   // keyframe that sees it, with the information of the leaving state's factors in the prior
   // (OpenVINS, Basalt, and the EKF's SLAM features); else it is marginalized with the state
@@ -129,6 +132,8 @@ struct SlidingOptions {
     v.field("num_threads", num_threads, "solver threads", Check::atLeast(1));
     v.field("first_estimate_jacobians", first_estimate_jacobians,
             "marginalize at the blocks' first linearization point");
+    v.field("first_estimate_window", first_estimate_window,
+            "the window's factors take their Jacobians at the first estimates of prior blocks");
     v.field("keep_tracked_features", keep_tracked_features,
             "off | on | auto (on with the LRF): a tracked feature whose anchor leaves moves "
             "its anchor to the next keyframe",

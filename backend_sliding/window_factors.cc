@@ -2,6 +2,10 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <optional>
+
+#include "factors/first_estimate_cost.h"
 #include "factors/imu_factor.h"
 #include "factors/marginalization_prior.h"
 #include "factors/plane_depth_prior_factor.h"
@@ -68,6 +72,14 @@ std::vector<WindowFactor> WindowFactorBuilder::build(WindowState& window, const 
   }
   for (const auto& [track, f] : window.features) addFeatureFactors(window, f, &out, counts);
   if (options_.lrf_mode == "facet") addFacetFactors(window, &out, counts);
+  if (options_.first_estimate_window)
+    for (WindowFactor& f : out) {
+      if (f.type == WindowFactor::Type::kPrior) continue;
+      std::vector<std::optional<Eigen::VectorXd>> x_lin;
+      for (const BlockRef& b : f.blocks) x_lin.push_back(window.firstEstimate(b));
+      if (std::any_of(x_lin.begin(), x_lin.end(), [](const auto& x) { return x.has_value(); }))
+        f.cost = std::make_shared<FirstEstimateCost>(f.cost, std::move(x_lin));
+    }
   return out;
 }
 

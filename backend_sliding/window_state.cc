@@ -50,16 +50,22 @@ bool WindowState::contains(const BlockRef& b) const {
 }
 
 Eigen::VectorXd WindowState::linearizationValue(const BlockRef& b, bool fej) {
-  const int n = b.priorBlock().ambient_size;
-  if (fej && b.kind == BlockRef::Kind::kFeature) {
+  if (fej)
+    if (std::optional<Eigen::VectorXd> x_lin = firstEstimate(b)) return *x_lin;
+  return Eigen::Map<const Eigen::VectorXd>(block(b), b.priorBlock().ambient_size);
+}
+
+std::optional<Eigen::VectorXd> WindowState::firstEstimate(const BlockRef& b) const {
+  if (b.kind == BlockRef::Kind::kFeature) {
     const WindowFeature& f = features.at(b.id);
-    if (f.block_lin) return *f.block_lin;
-  } else if (fej) {
-    const WindowFrame& f = frames.at(b.id);
-    if (b.kind == BlockRef::Kind::kPose && f.pose_lin) return *f.pose_lin;
-    if (b.kind == BlockRef::Kind::kSpeedBias && f.speed_bias_lin) return *f.speed_bias_lin;
+    if (f.block_lin) return Eigen::VectorXd(*f.block_lin);
+    return std::nullopt;
   }
-  return Eigen::Map<const Eigen::VectorXd>(block(b), n);
+  const WindowFrame& f = frames.at(b.id);
+  if (b.kind == BlockRef::Kind::kPose && f.pose_lin) return Eigen::VectorXd(*f.pose_lin);
+  if (b.kind == BlockRef::Kind::kSpeedBias && f.speed_bias_lin)
+    return Eigen::VectorXd(*f.speed_bias_lin);
+  return std::nullopt;
 }
 
 void WindowState::setLinearizationPoint(const BlockRef& b, const Eigen::VectorXd& x_lin) {

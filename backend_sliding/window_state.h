@@ -121,6 +121,8 @@ struct WindowState {
   // The value a marginalization linearizes a block at: its first estimate when it has one
   // and `fej` is on, its current value otherwise.
   Eigen::VectorXd linearizationValue(const BlockRef& b, bool fej);
+  // Its first estimate, or nothing before it enters a prior.
+  std::optional<Eigen::VectorXd> firstEstimate(const BlockRef& b) const;
   void setLinearizationPoint(const BlockRef& b, const Eigen::VectorXd& x_lin);
   bool contains(const BlockRef& b) const;
 
