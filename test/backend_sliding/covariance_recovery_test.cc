@@ -23,6 +23,19 @@ struct RecordedWindow {
   WindowState state;
   ImuLinks links;
   SlidingOptions options;
+  // The builder owns the pose manifold and the loss the problem uses: it outlives it.
+  std::unique_ptr<WindowFactorBuilder> builder;
+  std::vector<WindowFactor> factors;
+  std::unique_ptr<ceres::Problem> problem;
+
+  // Builds the window's factors and problem as the smoother does and recovers Σ_newest.
+  NewestCovariance recoverNewest() {
+    builder = std::make_unique<WindowFactorBuilder>(options, SensorOptions{});
+    FactorCounts counts;
+    factors = builder->build(state, links, &counts);
+    problem = builder->problem(state, factors);
+    return newestStateCovariance(*problem, state);
+  }
 };
 
 RecordedWindow recordWindow(const sim::SimOptions& flight, const std::string& lrf_mode,
@@ -66,7 +79,8 @@ Matrix15 denseQrCovariance(ceres::Problem& problem, WindowState& w) {
   const Eigen::VectorXd d = J.colwise().norm().cwiseInverse();
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(J * d.asDiagonal());
   const int n = static_cast<int>(J.cols());
-  const Matrix15 R_nn = qr.matrixQR().block(n - 15, n - 15, 15, 15).triangularView<Eigen::Upper>();
+  const Matrix15 R_nn =
+      qr.matrixQR().block(n - 15, n - 15, 15, 15).triangularView<Eigen::Upper>();
   const Matrix15 R_inv = R_nn.triangularView<Eigen::Upper>().solve(Matrix15::Identity());
   const Eigen::Matrix<double, 15, 1> d_n = d.tail(15);
   return blockToErrorOrder(d_n.asDiagonal() * (R_inv * R_inv.transpose()) * d_n.asDiagonal());
@@ -85,21 +99,20 @@ Matrix15 ceresCovariance(ceres::Problem& problem, WindowState& w) {
   return blockToErrorOrder(P);
 }
 
-double relativeDifference(const Matrix15& a, const Matrix15& b) { return (a - b).norm() / b.norm(); }
+double relativeDifference(const Matrix15& a, const Matrix15& b) {
+  return (a - b).norm() / b.norm();
+}
 
 TEST(CovarianceRecovery, MatchesCeresCovarianceAndTheDenseQr) {
   RecordedWindow w = recordWindow(test::lowFlight(8.0), "range_feature", 21);
   ASSERT_TRUE(w.state.prior.has_value());
   ASSERT_GE(w.state.features.size(), 10u);
-  const WindowFactorBuilder builder(w.options, SensorOptions{});
-  FactorCounts counts;
-  const auto factors = builder.build(w.state, w.links, &counts);
-  auto problem = builder.problem(w.state, factors);
-  const NewestCovariance staircase = newestStateCovariance(*problem, w.state);
+  const NewestCovariance staircase = w.recoverNewest();
   ASSERT_TRUE(staircase.ok) << staircase.failure;
-  const double vs_ceres = relativeDifference(staircase.covariance, ceresCovariance(*problem, w.state));
+  const double vs_ceres =
+      relativeDifference(staircase.covariance, ceresCovariance(*w.problem, w.state));
   const double vs_dense =
-      relativeDifference(staircase.covariance, denseQrCovariance(*problem, w.state));
+      relativeDifference(staircase.covariance, denseQrCovariance(*w.problem, w.state));
   std::printf("400 m window (%zu states, %zu features): relative difference to ceres::Covariance "
               "%.2e, to the dense QR %.2e\n",
               w.state.frames.size(), w.state.features.size(), vs_ceres, vs_dense);
@@ -113,14 +126,10 @@ TEST(CovarianceRecovery, MatchesTheDenseQrAt12Km) {
   RecordedWindow w =
       recordWindow(test::lowFlight(8.0, 12000.0, {50.0, 0.0, 0.0}), "range_feature", 22);
   ASSERT_TRUE(w.state.prior.has_value());
-  const WindowFactorBuilder builder(w.options, SensorOptions{});
-  FactorCounts counts;
-  const auto factors = builder.build(w.state, w.links, &counts);
-  auto problem = builder.problem(w.state, factors);
-  const NewestCovariance staircase = newestStateCovariance(*problem, w.state);
+  const NewestCovariance staircase = w.recoverNewest();
   ASSERT_TRUE(staircase.ok) << staircase.failure;
   const double vs_dense =
-      relativeDifference(staircase.covariance, denseQrCovariance(*problem, w.state));
+      relativeDifference(staircase.covariance, denseQrCovariance(*w.problem, w.state));
   std::printf("12 km window (%zu features): relative difference to the dense QR %.2e\n",
               w.state.features.size(), vs_dense);
   EXPECT_LT(vs_dense, 1e-8);
@@ -131,11 +140,7 @@ TEST(CovarianceRecovery, MatchesTheDenseQrAt12Km) {
 TEST(CovarianceRecovery, AWindowWithoutItsPriorIsRankDeficient) {
   RecordedWindow w = recordWindow(test::lowFlight(4.0), "range_feature", 23);
   w.state.prior.reset();
-  const WindowFactorBuilder builder(w.options, SensorOptions{});
-  FactorCounts counts;
-  const auto factors = builder.build(w.state, w.links, &counts);
-  auto problem = builder.problem(w.state, factors);
-  const NewestCovariance c = newestStateCovariance(*problem, w.state);
+  const NewestCovariance c = w.recoverNewest();
   EXPECT_FALSE(c.ok);
   EXPECT_NE(c.failure.find("not positive definite"), std::string::npos) << c.failure;
 }

@@ -29,8 +29,9 @@ struct ScaleRun {
 
 // The information the window's marginalization prior holds on scale: along the tangent
 // direction of a relative scale change ε of the window (δp_i = ε (p_i − p_0), δv_i = ε v_i,
-// δρ_f = −ε ρ_f for the features the prior touches, nothing else), σ_ε = 1 / ‖J d‖. A prior that had locked in the wrong scale (DM-VIO) would
-// show a small σ_ε without any range information.
+// δρ_f = −ε ρ_f for the features the prior touches, nothing else), σ_ε = 1 / ‖J d‖. A prior
+// that had locked in the wrong scale (DM-VIO) would show a small σ_ε without any range
+// information.
 double priorScaleSigma(const WindowState& w) {
   if (!w.prior) return INFINITY;
   const MarginalizationPrior& prior = *w.prior->prior;
@@ -58,7 +59,8 @@ double priorYawSigma(const WindowState& w) {
   if (!w.prior) return INFINITY;
   const MarginalizationPrior& prior = *w.prior->prior;
   Eigen::VectorXd d = Eigen::VectorXd::Zero(prior.tangentSize());
-  const Eigen::Vector3d p0 = w.frames.begin()->second.navState().p_WI, e_z = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d p0 = w.frames.begin()->second.navState().p_WI;
+  const Eigen::Vector3d e_z = Eigen::Vector3d::UnitZ();
   int offset = 0;
   for (size_t k = 0; k < w.prior->blocks.size(); ++k) {
     const BlockRef& b = w.prior->blocks[k];
