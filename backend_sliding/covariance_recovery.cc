@@ -16,8 +16,8 @@ namespace {
 // panels of columns [starts[k], starts[k+1]): a panel's Householder reflections act only on
 // the unfinished rows that are non-zero in it, and a row takes part only from its first
 // column on. The window's Jacobian is a staircase (a reprojection row starts at its
-// feature, an IMU row at its link's first state, and every row of the newest state comes
-// last), so this does a fraction of a dense QR's work. R is the dense QR's up to the signs
+// feature, an IMU row at its link's first state, and the newest state's columns come last),
+// so this does a fraction of a dense QR's work. R is the dense QR's up to the signs
 // of its rows. Returns false when a panel has fewer rows than columns (rank-deficient J).
 bool staircaseR(Eigen::MatrixXd& J, const std::vector<int>& first_column,
                 const std::vector<int>& starts) {
@@ -71,7 +71,10 @@ NewestCovariance newestStateCovariance(ceres::Problem& problem, WindowState& win
     return out;
   }
   const int m = crs.num_rows, n = crs.num_cols;
-  CHECK_EQ(n, starts.back());
+  if (n != starts.back()) {
+    out.failure = "covariance: the Jacobian's columns do not match the window's blocks";
+    return out;
+  }
   // Column scales D: unit column norms.
   Eigen::VectorXd norms = Eigen::VectorXd::Zero(n);
   std::vector<int> first_column(m, n);
