@@ -64,7 +64,8 @@ NewestCovariance newestStateCovariance(ceres::Problem& problem, WindowState& win
     }
   eo.parameter_blocks.push_back(newest.pose);
   eo.parameter_blocks.push_back(newest.speed_bias);
-  starts.push_back(starts.back() + 15);
+  starts.push_back(starts.back() + problem.ParameterBlockTangentSize(newest.pose) +
+                   problem.ParameterBlockTangentSize(newest.speed_bias));
   ceres::CRSMatrix crs;
   if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &crs)) {
     out.failure = "a factor cannot be evaluated at the solution";

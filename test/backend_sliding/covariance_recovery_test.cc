@@ -47,11 +47,7 @@ RecordedWindow recordWindow(const sim::SimOptions& flight, const std::string& lr
   SlidingWindowEstimator estimator(out.options, sensors);
   sim::SimulationStream stream(flight, sensors, seed);
   std::mt19937_64 rng(seed);
-  test::RunHooks hooks;
-  hooks.prior_covariance = test::PriorSigmas{}.covariance();
-  hooks.make_prior = [&](const NavState& truth) {
-    return test::perturbed(truth, hooks.prior_covariance, rng);
-  };
+  test::RunHooks hooks = test::perturbedPriorHooks(rng);
   test::run(stream, estimator, hooks);
   EXPECT_FALSE(estimator.status().diverged()) << estimator.status().reason;
   out.state = SlidingWindowAccess::window(estimator);

@@ -38,11 +38,7 @@ Recorded runLowFlight(const SlidingOptions& options, const SensorOptions& sensor
   sim::SimulationStream stream(test::lowFlight(8.0), sensors, 7);
   std::mt19937_64 rng(3);
   Recorded out;
-  test::RunHooks hooks;
-  hooks.prior_covariance = test::PriorSigmas{}.covariance();
-  hooks.make_prior = [&](const NavState& truth) {
-    return test::perturbed(truth, hooks.prior_covariance, rng);
-  };
+  test::RunHooks hooks = test::perturbedPriorHooks(rng);
   hooks.on_frame = [&](const StateEstimate&, const NavState&, const FrameTracks&) {
     for (const auto& [track, f] : SlidingWindowAccess::window(estimator).features)
       if (f.is_range_feature) out.range_feature_anchors[track].insert(f.anchor);

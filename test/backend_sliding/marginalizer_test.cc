@@ -126,11 +126,7 @@ void checkFixedLagAgainstBatch(bool keep) {
   SlidingWindowEstimator estimator(options, sensors);
   sim::SimulationStream stream(test::lowFlight(2.5), sensors, 11);
   std::mt19937_64 rng(5);
-  test::RunHooks hooks;
-  hooks.prior_covariance = test::PriorSigmas{}.covariance();
-  hooks.make_prior = [&](const NavState& truth) {
-    return test::perturbed(truth, hooks.prior_covariance, rng);
-  };
+  test::RunHooks hooks = test::perturbedPriorHooks(rng);
   test::run(stream, estimator, hooks);
   ASSERT_FALSE(estimator.status().diverged()) << estimator.status().reason;
 

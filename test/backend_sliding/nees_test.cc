@@ -31,11 +31,7 @@ TEST(SlidingNees, VelocityNeesOver20RunsIsConsistent) {
     SlidingWindowEstimator estimator(options, sensors);
     sim::SimulationStream stream(test::lowFlight(6.0), sensors, 100 + run);
     std::mt19937_64 rng(1000 + run);
-    test::RunHooks hooks;
-    hooks.prior_covariance = test::PriorSigmas{}.covariance();
-    hooks.make_prior = [&](const NavState& truth) {
-      return test::perturbed(truth, hooks.prior_covariance, rng);
-    };
+    test::RunHooks hooks = test::perturbedPriorHooks(rng);
     int frame = 0;
     hooks.on_frame = [&](const StateEstimate& est, const NavState& truth, const FrameTracks&) {
       const Eigen::Vector3d dv = est.state.v_WI - truth.v_WI;

@@ -81,6 +81,16 @@ struct RunHooks {
   std::function<void(FrameTracks*)> filter;
 };
 
+// Hooks that start the estimator at the truth perturbed by a draw from `rng` of the default
+// prior covariance (PriorSigmas), with that covariance as the prior's.
+inline RunHooks perturbedPriorHooks(std::mt19937_64& rng) {
+  RunHooks hooks;
+  hooks.prior_covariance = PriorSigmas{}.covariance();
+  const Matrix15 P = hooks.prior_covariance;
+  hooks.make_prior = [P, &rng](const NavState& truth) { return perturbed(truth, P, rng); };
+  return hooks;
+}
+
 inline void run(sim::SimulationStream& stream, Estimator& estimator, const RunHooks& hooks) {
   sim::SimEvent e;
   bool initialized = false;

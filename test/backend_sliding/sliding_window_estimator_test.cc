@@ -76,11 +76,7 @@ FeatureBookkeeping runRetiring(const std::string& lrf_mode, bool readmit) {
   std::mt19937_64 rng(9);
   FeatureBookkeeping out;
   std::set<std::pair<uint64_t, uint64_t>> seen;
-  test::RunHooks hooks;
-  hooks.prior_covariance = PriorSigmas{}.covariance();
-  hooks.make_prior = [&](const NavState& truth) {
-    return test::perturbed(truth, hooks.prior_covariance, rng);
-  };
+  test::RunHooks hooks = test::perturbedPriorHooks(rng);
   hooks.on_frame = [&](const StateEstimate&, const NavState&, const FrameTracks&) {
     WindowState w = SlidingWindowAccess::window(estimator);
     for (const auto& [track, f] : w.features) {
