@@ -14,7 +14,10 @@ struct SlidingOptions {
   // Window and keyframes.
   int window_size = 10;                 // K keyframes kept in the window
   double keyframe_parallax_px = 10.0;   // mean parallax of common features to the last keyframe
-  double keyframe_max_interval = 0.5;   // s: a keyframe at least this often
+  // s: a keyframe at least this often. At 12 km and 50 m/s the image moves 1.3 px/s and the
+  // parallax rule never fires: 2 s gives the window 20 s and 27 px (0.5 s: 5 s and 6.5 px,
+  // and the 200 s scale flight drifted to 24 m/s; docs/sliding_window.md, "Keyframes").
+  double keyframe_max_interval = 2.0;
   int promotion_frames = 12;            // recent non-keyframes kept for range-feature promotion
 
   // Features.
