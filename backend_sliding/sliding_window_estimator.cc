@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "backend_sliding/covariance_recovery.h"
@@ -41,7 +42,7 @@ const std::vector<std::string>& diagnosticNames() {
       "facet_factors",  "facets_refused",    "iterations",         "cost_before",
       "cost_after",     "solve_ms",          "marginalization_ms", "covariance_ms",
       "marginalized_features", "prior_rank", "promoted_frames",    "range_features_lost",
-      "repropagations", "imu_gaps",      "moved_features"};
+      "repropagations", "imu_gaps",      "moved_features",     "features_dropped"};
   return names;
 }
 
@@ -121,6 +122,7 @@ class SlidingWindowEstimator::Impl {
   FrameDiagnostics lastFrameDiagnostics() const { return diagnostics_; }
 
   const WindowState& window() const { return window_; }
+  WindowState& window() { return window_; }
   const ImuLinks& imuLinks() const { return links_; }
 
   std::vector<NavState> windowStates() const {
@@ -285,6 +287,16 @@ class SlidingWindowEstimator::Impl {
   void addOrdinaryFeatures(const FrameTracks& mature);
   bool solveAndRecover(double t);
 
+  // Whether a feature can leave the window with its factors alone: none of them, nor the
+  // feature's block, is in the prior.
+  bool droppable(uint64_t track) const {
+    const WindowFeature& f = window_.features.at(track);
+    if (f.first_anchor_factors_in_prior) return false;
+    if (!window_.prior) return true;
+    const auto& blocks = window_.prior->blocks;
+    return std::find(blocks.begin(), blocks.end(), BlockRef::feature(track)) == blocks.end();
+  }
+
   SlidingOptions options_;
   SensorOptions sensors_;
   WindowFactorBuilder builder_;
@@ -300,7 +312,7 @@ class SlidingWindowEstimator::Impl {
   std::map<uint64_t, WindowFrame> recent_;  // dropped non-keyframes, for promotion
   uint64_t frame_count_ = 0;
   std::vector<WindowFactor> factors_;  // those of the last solve
-  int imu_gaps_ = 0, promoted_ = 0, range_lost_ = 0, repropagations_ = 0;
+  int imu_gaps_ = 0, promoted_ = 0, range_lost_ = 0, repropagations_ = 0, dropped_ = 0;
 };
 
 InputStatus SlidingWindowEstimator::Impl::addFrame(const FrameTracks& tracks) {
@@ -413,6 +425,7 @@ InputStatus SlidingWindowEstimator::Impl::addFrame(const FrameTracks& tracks) {
   set("range_features_lost", range_lost_);
   set("imu_gaps", imu_gaps_);
   set("repropagations", repropagations_);
+  set("features_dropped", dropped_);
   return InputStatus::ok();
 }
 
@@ -529,6 +542,45 @@ bool SlidingWindowEstimator::Impl::solveAndRecover(double t) {
   }
   FactorCounts counts;
   factors_ = builder_.build(window_, links_, &counts);
+  // A feature whose depth estimate puts it behind a new camera makes the start point invalid,
+  // and Ceres refuses to start (visual-only at 12 km: a depth of 880 m, after the camera had
+  // descended 880 m). With none of its factors in the prior it goes with them, losing only
+  // information; its track may return with a fresh depth. One feature per pass.
+  while (const WindowFactor* invalid = firstInvalidFactor(window_, factors_)) {
+    const auto feature = std::find_if(invalid->blocks.begin(), invalid->blocks.end(),
+                                      [](const BlockRef& b) {
+                                        return b.kind == BlockRef::Kind::kFeature;
+                                      });
+    if (feature == invalid->blocks.end() || !droppable(feature->id)) {
+      diverge("the solve cannot start: " + describeFactor(*invalid) + " does not evaluate", t);
+      return false;
+    }
+    LOG(WARNING) << "sliding: t " << t << ": " << describeFactor(*invalid)
+                 << " does not evaluate; the feature is dropped";
+    // Its retired_tracks entry, if any, stays: observations in the prior are not reused.
+    window_.features.erase(feature->id);
+    ++dropped_;
+    factors_ = builder_.build(window_, links_, &counts);
+  }
+  // A feature seen by no window state but its anchor (its other observations left with a
+  // dropped non-keyframe), without a range or a depth prior, has no information on its
+  // depth, and the newest state's covariance would be singular: it leaves, and may return
+  // when seen again.
+  std::set<uint64_t> informed;
+  for (const WindowFactor& f : factors_)
+    if (f.type == WindowFactor::Type::kReprojection ||
+        f.type == WindowFactor::Type::kRangeFeature || f.type == WindowFactor::Type::kDepthPrior)
+      informed.insert(f.blocks.back().id);
+  bool unobserved = false;
+  for (auto it = window_.features.begin(); it != window_.features.end();)
+    if (!informed.count(it->first) && droppable(it->first)) {
+      VLOG(1) << "sliding: t " << t << ": feature " << it->first << " without depth information";
+      it = window_.features.erase(it);
+      unobserved = true;
+    } else {
+      ++it;
+    }
+  if (unobserved) factors_ = builder_.build(window_, links_, &counts);
   auto problem = builder_.problem(window_, factors_);
 
   ceres::Solver::Options so;
@@ -608,6 +660,9 @@ std::vector<NavState> SlidingWindowEstimator::windowStates() const {
 }
 
 const WindowState& SlidingWindowAccess::window(const SlidingWindowEstimator& e) {
+  return e.impl_->window();
+}
+WindowState& SlidingWindowAccess::mutableWindow(SlidingWindowEstimator& e) {
   return e.impl_->window();
 }
 const ImuLinks& SlidingWindowAccess::imuLinks(const SlidingWindowEstimator& e) {

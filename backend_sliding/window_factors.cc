@@ -37,7 +37,44 @@ bool insideTriangle(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Ei
   return (d0 >= 0 && d1 >= 0 && d2 >= 0) || (d0 <= 0 && d1 <= 0 && d2 <= 0);
 }
 
+const char* typeName(WindowFactor::Type type) {
+  switch (type) {
+    case WindowFactor::Type::kPrior: return "marginalization prior";
+    case WindowFactor::Type::kImu: return "IMU";
+    case WindowFactor::Type::kReprojection: return "reprojection";
+    case WindowFactor::Type::kAnchor: return "anchor observation";
+    case WindowFactor::Type::kRangeFeature: return "range feature";
+    case WindowFactor::Type::kRangeFacet: return "range facet";
+    case WindowFactor::Type::kDepthPrior: return "depth prior";
+  }
+  return "factor";
+}
+
 }  // namespace
+
+const WindowFactor* firstInvalidFactor(WindowState& window,
+                                       const std::vector<WindowFactor>& factors) {
+  for (const WindowFactor& f : factors) {
+    std::vector<const double*> params;
+    for (const BlockRef& b : f.blocks) params.push_back(window.block(b));
+    Eigen::VectorXd r(f.cost->num_residuals());
+    if (!f.cost->Evaluate(params.data(), r.data(), nullptr) || !r.allFinite()) return &f;
+  }
+  return nullptr;
+}
+
+std::string describeFactor(const WindowFactor& factor) {
+  std::string out = std::string(typeName(factor.type)) + " (";
+  for (size_t k = 0; k < factor.blocks.size(); ++k) {
+    const BlockRef& b = factor.blocks[k];
+    out += k ? ", " : "";
+    out += b.kind == BlockRef::Kind::kFeature ? "track "
+           : b.kind == BlockRef::Kind::kPose  ? "pose "
+                                              : "speed-bias ";
+    out += std::to_string(b.id);
+  }
+  return out + ")";
+}
 
 WindowFactorBuilder::WindowFactorBuilder(const SlidingOptions& options,
                                          const SensorOptions& sensors)

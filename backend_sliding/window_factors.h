@@ -29,6 +29,13 @@ struct WindowFactor {
   std::vector<BlockRef> blocks;
 };
 
+// The first factor that does not evaluate at the window's current values (a reprojection
+// behind its camera, a stale preintegration), or null. Ceres refuses to start from such a
+// point.
+const WindowFactor* firstInvalidFactor(WindowState& window, const std::vector<WindowFactor>& factors);
+// E.g. "reprojection (pose 1, pose 158, track 6)".
+std::string describeFactor(const WindowFactor& factor);
+
 // Preintegrations between consecutive window states, keyed by the earlier state's frame.
 using ImuLinks = std::map<uint64_t, std::shared_ptr<ImuPreintegration>>;
 

@@ -133,5 +133,83 @@ TEST(SlidingWindowEstimator, AFacetInThePriorIsNotBuiltAgain) {
   EXPECT_EQ(facet.facets_rebuilt_from_prior, 0);
 }
 
+// Faults injected into the window between two images of a visual-only low flight, each
+// of which made the next solve fail before the features went with them:
+//  - a feature whose depth puts it behind the cameras (seen in 65 of the 83 visual-only
+//    divergences of the 100-run Monte Carlo: "Residual and Jacobian evaluation failed");
+//  - a feature seen by its anchor alone, without a depth prior (the other 18: "information
+//    matrix singular").
+// Each feature goes, the run goes on, and the first is counted in features_dropped.
+struct InjectedFault {
+  bool behind_camera = false;
+  bool without_information = false;
+};
+
+struct FaultRun {
+  bool diverged = false;
+  std::string reason;
+  double dropped = 0.0;
+  bool corrupted_gone = false, unobserved_gone = false;
+};
+
+FaultRun runWithFault(const InjectedFault& fault) {
+  const SensorOptions sensors;
+  SlidingOptions options = test::testOptions();
+  options.lrf_mode = "none";
+  SlidingWindowEstimator estimator(options, sensors);
+  sim::SimulationStream stream(test::lowFlight(6.0), sensors, 11);
+  std::mt19937_64 rng(4);
+  test::RunHooks hooks = test::perturbedPriorHooks(rng);
+  FaultRun out;
+  int frame = 0;
+  uint64_t corrupted = 0;
+  constexpr uint64_t kUnobserved = 1u << 30;  // no track of the simulator has this id
+  hooks.on_frame = [&](const StateEstimate&, const NavState&, const FrameTracks&) {
+    ++frame;
+    WindowState& w = SlidingWindowAccess::mutableWindow(estimator);
+    for (const auto& [name, value] : estimator.lastFrameDiagnostics())
+      if (name == "features_dropped") out.dropped = value;
+    if (frame == 31) {
+      out.corrupted_gone = corrupted != 0 && !w.features.count(corrupted);
+      out.unobserved_gone = !w.features.count(kUnobserved);
+    }
+    if (frame != 30) return;
+    ASSERT_FALSE(w.features.empty());
+    if (fault.behind_camera) {
+      WindowFeature& f = w.features.begin()->second;
+      corrupted = f.track;
+      f.block[2] = -f.block[2];  // the point behind its anchor's camera
+    }
+    if (fault.without_information) {
+      WindowFeature f;
+      f.track = kUnobserved;
+      f.anchor = w.newest().frame;
+      f.block[2] = 1e-3;
+      f.anchor_uv = Eigen::Vector2d(0.1, -0.1);
+      w.features.emplace(f.track, f);
+    }
+  };
+  test::run(stream, estimator, hooks);
+  out.diverged = estimator.status().diverged();
+  out.reason = estimator.status().reason;
+  return out;
+}
+
+TEST(SlidingWindowEstimator, AFeatureBehindItsCamerasIsDroppedNotADivergence) {
+  const FaultRun clean = runWithFault({});
+  ASSERT_FALSE(clean.diverged) << clean.reason;
+  EXPECT_EQ(clean.dropped, 0.0);
+  const FaultRun run = runWithFault({true, false});
+  ASSERT_FALSE(run.diverged) << run.reason;
+  EXPECT_EQ(run.dropped, 1.0);
+  EXPECT_TRUE(run.corrupted_gone);
+}
+
+TEST(SlidingWindowEstimator, AFeatureWithoutDepthInformationLeavesTheWindow) {
+  const FaultRun run = runWithFault({false, true});
+  ASSERT_FALSE(run.diverged) << run.reason;
+  EXPECT_TRUE(run.unobserved_gone);
+}
+
 }  // namespace
 }  // namespace sirvio
