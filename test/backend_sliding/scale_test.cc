@@ -97,17 +97,13 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
   // priors of the ordinary features measure it too (10-30 s error 3.0 m/s with them, against
   // more than 5 without).
   if (reveal_at > 0.0) options.depth_prior = false;
-  // At 12 km and 50 m/s the image moves 1.3 px/s: keyframes 2 s apart give the window 27 px
-  // of parallax, and the larger feature budget (40) the information to hold the scale
+  // The larger feature budget (40) gives the window the information to hold the scale
   // against the attitude-driven velocity drift (docs/sliding_window.md, "Limits").
-  // Measuring knobs, without editing: SLIDING_SCALE_DEFAULTS=1 keeps the default keyframe
-  // interval and feature budget, SLIDING_SCALE_KEEP=1 moves the anchors of tracked
-  // features (keep_tracked_features on; 0: off, the default), and a seed no test uses can
-  // be tried with SLIDING_SCALE_SEED=2.
-  if (!std::getenv("SLIDING_SCALE_DEFAULTS")) {
-    options.keyframe_max_interval = 2.0;
-    options.max_features = 40;
-  }
+  // Measuring knobs, without editing: SLIDING_SCALE_DEFAULTS=1 keeps the default feature
+  // budget (15), SLIDING_SCALE_KEEP=1 moves the anchors of tracked features
+  // (keep_tracked_features on; 0: off, the default), and a seed no test uses can be tried
+  // with SLIDING_SCALE_SEED=2.
+  if (!std::getenv("SLIDING_SCALE_DEFAULTS")) options.max_features = 40;
   if (const char* keep = std::getenv("SLIDING_SCALE_KEEP"))
     options.keep_tracked_features = std::string(keep) != "0" ? "on" : "off";
   if (move_anchors) options.keep_tracked_features = "on";
