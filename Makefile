@@ -1,6 +1,7 @@
 # sirvio: every target installs what is missing, configures and builds on its own.
 BUILD_DIR    ?= build
 BENCH_DIR    ?= build-bench
+RELEASE_DIR  ?= build-release
 SANITIZE_DIR ?= build-sanitize
 FUZZ_DIR     ?= build-fuzz
 FUZZ_RUNS    ?= 1000000
@@ -10,7 +11,7 @@ CMAKE_FLAGS  ?=
 DEMO_DIR     ?= $(BUILD_DIR)/demo
 DEMO_THREADS ?= $(JOBS)
 
-.PHONY: all deps build test demo bench sanitize fuzz slurm-check clean
+.PHONY: all deps build test demo bench release sanitize fuzz slurm-check clean
 
 all: build
 
@@ -43,6 +44,13 @@ demo: build
 	    --seed $(DEMO_SEED) --out $(DEMO_DIR)/run --plots --overwrite
 	@echo "demo: dataset $(DEMO_DIR)/descent, results $(DEMO_DIR)/run, plots $(DEMO_DIR)/run/plots"
 
+# The apps as a user runs long jobs with them (a Monte Carlo): Release without assertions,
+# in RELEASE_DIR. The default build keeps assert() and Eigen's checks on for the tests.
+release: deps
+	cmake -S . -B $(RELEASE_DIR) -DCMAKE_BUILD_TYPE=Release -DSIRVIO_ASSERTIONS=OFF \
+	    -DSIRVIO_BUILD_TESTS=OFF -DSIRVIO_BUILD_BENCH=OFF $(CMAKE_FLAGS)
+	cmake --build $(RELEASE_DIR) -j $(JOBS)
+
 # Benchmarks measure the library as a user gets it: Release without assertions.
 bench: deps
 	cmake -S . -B $(BENCH_DIR) -DCMAKE_BUILD_TYPE=Release -DSIRVIO_ASSERTIONS=OFF -DSIRVIO_BUILD_TESTS=OFF
@@ -73,4 +81,4 @@ slurm-check: deps $(BUILD_DIR)/CMakeCache.txt
 	bash scripts/slurm-check.sh $(BUILD_DIR)
 
 clean:
-	rm -rf $(BUILD_DIR) $(BENCH_DIR) $(SANITIZE_DIR) $(FUZZ_DIR)
+	rm -rf $(BUILD_DIR) $(BENCH_DIR) $(RELEASE_DIR) $(SANITIZE_DIR) $(FUZZ_DIR)
