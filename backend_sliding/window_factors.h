@@ -6,6 +6,7 @@
 
 #include <map>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "backend_sliding/sliding_options.h"
@@ -32,7 +33,8 @@ struct WindowFactor {
 // The first factor that does not evaluate at the window's current values (a reprojection
 // behind its camera, a stale preintegration), or null. Ceres refuses to start from such a
 // point.
-const WindowFactor* firstInvalidFactor(WindowState& window, const std::vector<WindowFactor>& factors);
+const WindowFactor* firstInvalidFactor(WindowState& window,
+                                       const std::vector<WindowFactor>& factors);
 // E.g. "reprojection (pose 1, pose 158, track 6)".
 std::string describeFactor(const WindowFactor& factor);
 
