@@ -8,7 +8,7 @@
 #include <limits>
 #include <set>
 
-#include "backend_ekf/chi2.h"
+#include "core/chi2.h"
 #include "backend_ekf/clone_window.h"
 #include "backend_ekf/ekf_state.h"
 #include "backend_ekf/feature_bounds.h"

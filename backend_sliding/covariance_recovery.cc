@@ -44,28 +44,32 @@ bool staircaseR(Eigen::MatrixXd& J, const std::vector<int>& first_column,
 
 }  // namespace
 
-NewestCovariance newestStateCovariance(ceres::Problem& problem, WindowState& window) {
-  NewestCovariance out;
+WindowSquareRoot windowSquareRoot(ceres::Problem& problem, WindowState& window,
+                                  const std::vector<ceres::ResidualBlockId>& residuals) {
+  WindowSquareRoot out;
   WindowFrame& newest = window.newest();
   ceres::Problem::EvaluateOptions eo;
+  eo.residual_blocks = residuals;
   // Panels: one per feature, one per older state (pose and speed-bias together), the newest
   // state last.
   std::vector<int> starts = {0};
-  for (auto& [track, f] : window.features) {
-    eo.parameter_blocks.push_back(f.block);
-    starts.push_back(starts.back() + problem.ParameterBlockTangentSize(f.block));
-  }
+  auto add = [&](double* block) {
+    out.column[block] = starts.back();
+    eo.parameter_blocks.push_back(block);
+    return problem.ParameterBlockTangentSize(block);
+  };
+  for (auto& [track, f] : window.features) starts.push_back(starts.back() + add(f.block));
   for (auto& [id, f] : window.frames)
     if (id != newest.frame) {
-      eo.parameter_blocks.push_back(f.pose);
+      const int n_pose = add(f.pose);
+      out.column[f.speed_bias] = starts.back() + n_pose;
       eo.parameter_blocks.push_back(f.speed_bias);
-      starts.push_back(starts.back() + problem.ParameterBlockTangentSize(f.pose) +
-                       problem.ParameterBlockTangentSize(f.speed_bias));
+      starts.push_back(starts.back() + n_pose + problem.ParameterBlockTangentSize(f.speed_bias));
     }
-  eo.parameter_blocks.push_back(newest.pose);
+  const int n_pose = add(newest.pose);
+  out.column[newest.speed_bias] = starts.back() + n_pose;
   eo.parameter_blocks.push_back(newest.speed_bias);
-  starts.push_back(starts.back() + problem.ParameterBlockTangentSize(newest.pose) +
-                   problem.ParameterBlockTangentSize(newest.speed_bias));
+  starts.push_back(starts.back() + n_pose + problem.ParameterBlockTangentSize(newest.speed_bias));
   ceres::CRSMatrix crs;
   if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &crs)) {
     out.failure = "a factor cannot be evaluated at the solution";
@@ -89,7 +93,7 @@ NewestCovariance newestStateCovariance(ceres::Problem& problem, WindowState& win
     out.failure = "information matrix singular (a state or feature without information)";
     return out;
   }
-  const Eigen::VectorXd d = norms.cwiseInverse();
+  out.d = norms.cwiseInverse();
   std::vector<int> order(m);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
@@ -100,15 +104,33 @@ NewestCovariance newestStateCovariance(ceres::Problem& problem, WindowState& win
     const int r = order[i];
     sorted_first[i] = first_column[r];
     for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k)
-      JD(i, crs.cols[k]) = crs.values[k] * d[crs.cols[k]];
+      JD(i, crs.cols[k]) = crs.values[k] * out.d[crs.cols[k]];
   }
   if (!staircaseR(JD, sorted_first, starts)) {
     out.failure = "information matrix not positive definite (rank-deficient Jacobian)";
     return out;
   }
-  const double max_pivot = JD.topRows(n).diagonal().cwiseAbs().maxCoeff();
-  const Eigen::Matrix<double, 15, 15> R_nn =
-      JD.block(n - 15, n - 15, 15, 15).triangularView<Eigen::Upper>();
+  out.R = JD.topRows(n).triangularView<Eigen::Upper>();
+  out.ok = true;
+  return out;
+}
+
+double WindowSquareRoot::marginalVariance(const Eigen::RowVectorXd& j) const {
+  const Eigen::VectorXd y =
+      R.transpose().triangularView<Eigen::Lower>().solve(d.cwiseProduct(j.transpose()));
+  return y.squaredNorm();
+}
+
+NewestCovariance newestStateCovariance(ceres::Problem& problem, WindowState& window) {
+  NewestCovariance out;
+  const WindowSquareRoot root = windowSquareRoot(problem, window);
+  if (!root.ok) {
+    out.failure = root.failure;
+    return out;
+  }
+  const int n = static_cast<int>(root.R.cols());
+  const double max_pivot = root.R.diagonal().cwiseAbs().maxCoeff();
+  const Eigen::Matrix<double, 15, 15> R_nn = root.R.block(n - 15, n - 15, 15, 15);
   if (!(R_nn.diagonal().cwiseAbs().minCoeff() > 1e-12 * max_pivot)) {
     VLOG(1) << "sliding: newest-state pivots " << R_nn.diagonal().transpose() << " of max "
             << max_pivot;
@@ -117,7 +139,7 @@ NewestCovariance newestStateCovariance(ceres::Problem& problem, WindowState& win
   }
   const Eigen::Matrix<double, 15, 15> R_inv =
       R_nn.triangularView<Eigen::Upper>().solve(Eigen::Matrix<double, 15, 15>::Identity());
-  const Eigen::Matrix<double, 15, 1> d_n = d.tail(15);
+  const Eigen::Matrix<double, 15, 1> d_n = root.d.tail(15);
   Matrix15 P_block = d_n.asDiagonal() * (R_inv * R_inv.transpose()) * d_n.asDiagonal();
   P_block = 0.5 * (P_block + P_block.transpose()).eval();
   out.covariance = blockToErrorOrder(P_block);

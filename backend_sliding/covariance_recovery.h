@@ -2,7 +2,10 @@
 
 #include <ceres/problem.h>
 
+#include <Eigen/Core>
+#include <map>
 #include <string>
+#include <vector>
 
 #include "backend_sliding/window_state.h"
 #include "core/types.h"
@@ -18,6 +21,24 @@
 //     Σ_newest = D_n R_nn⁻¹ R_nn⁻ᵀ D_n,
 // with R_nn the trailing 15×15 block of R and D_n its column scales.
 namespace sirvio {
+
+// The square-root information of the window (prior included) at its current values, over
+// every block in the order below (features, the older states, the newest state last):
+// J D = Q R with D the unit-norm column scales, so that Σ = D R⁻¹ R⁻ᵀ D.
+struct WindowSquareRoot {
+  bool ok = false;
+  std::string failure;  // why not, when !ok
+  Eigen::MatrixXd R;    // n × n, upper triangular
+  Eigen::VectorXd d;    // column scales
+  std::map<const double*, int> column;  // tangent offset of each parameter block
+
+  // j Σ jᵀ for a row j over the window's tangent coordinates (n entries): ‖R⁻ᵀ D jᵀ‖².
+  double marginalVariance(const Eigen::RowVectorXd& j) const;
+};
+
+// Over the residual blocks `residuals` of `problem` (all of them when empty).
+WindowSquareRoot windowSquareRoot(ceres::Problem& problem, WindowState& window,
+                                  const std::vector<ceres::ResidualBlockId>& residuals = {});
 
 struct NewestCovariance {
   bool ok = false;

@@ -28,6 +28,9 @@ struct SlidingOptions {
 
   // LRF and feature depth.
   std::string lrf_mode = "range_feature";  // none | facet | range_feature
+  // The range facet's 1-DOF χ² gate, xVIO's 95 % as the EKF's (1: no gate); each reading is
+  // tested once, when its facet first enters a solve (backend_sliding/facet_gate.h).
+  double facet_chi2_probability = 0.95;
   std::string depth_init = "default";      // default | pose_prior | lrf_plane | constant
   double ground_height = 0.0;              // m: z_W of the pose-prior plane
   double constant_inverse_depth = 1e-3;    // 1/m, depth_init constant
@@ -114,6 +117,9 @@ struct SlidingOptions {
             Check::positive());
     v.field("lrf_mode", lrf_mode, "none | facet | range_feature",
             Check::oneOf({"none", "facet", "range_feature"}));
+    v.field("facet_chi2_probability", facet_chi2_probability,
+            "range-facet chi-square gate probability (xVIO: 0.95; 1: no gate)",
+            Check{0.0, 1.0, true, false, {}});
     v.field("depth_init", depth_init,
             "default (pose_prior without LRF, lrf_plane with) | pose_prior | lrf_plane | constant",
             Check::oneOf({"default", "pose_prior", "lrf_plane", "constant"}));

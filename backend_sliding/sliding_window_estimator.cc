@@ -7,15 +7,18 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
 
 #include "backend_sliding/covariance_recovery.h"
 #include "backend_sliding/estimator_access.h"
+#include "backend_sliding/facet_gate.h"
 #include "backend_sliding/marginalizer.h"
 #include "backend_sliding/window_factors.h"
 #include "backend_sliding/window_state.h"
+#include "core/chi2.h"
 #include "core/error.h"
 #include "core/input_checks.h"
 #include "core/lrf_beam.h"
@@ -42,7 +45,8 @@ const std::vector<std::string>& diagnosticNames() {
       "facet_factors",  "facets_refused",    "iterations",         "cost_before",
       "cost_after",     "solve_ms",          "marginalization_ms", "covariance_ms",
       "marginalized_features", "prior_rank", "promoted_frames",    "range_features_lost",
-      "repropagations", "imu_gaps",      "moved_features",     "features_dropped"};
+      "repropagations", "imu_gaps",      "moved_features",     "features_dropped",
+      "facets_gated"};
   return names;
 }
 
@@ -56,6 +60,11 @@ class SlidingWindowEstimator::Impl {
         builder_(options, sensors),
         beam_(sensors.lrf.T_CL) {
     sensors.validate("sensors");
+    if (!(options.facet_chi2_probability > 0.0 && options.facet_chi2_probability <= 1.0))
+      throw Error("", 0, "sliding.facet_chi2_probability must lie in (0, 1]");
+    facet_gate_ = options.facet_chi2_probability < 1.0
+                      ? chi2Quantile(1, options.facet_chi2_probability)
+                      : std::numeric_limits<double>::infinity();
     resetDiagnostics(false);
   }
 
@@ -300,6 +309,7 @@ class SlidingWindowEstimator::Impl {
   SlidingOptions options_;
   SensorOptions sensors_;
   WindowFactorBuilder builder_;
+  double facet_gate_ = 0.0;  // χ²₁ threshold of the range facet
   LrfBeam beam_;
   EstimatorStatus status_;
   StateEstimate estimate_;
@@ -582,6 +592,14 @@ bool SlidingWindowEstimator::Impl::solveAndRecover(double t) {
     }
   if (unobserved) factors_ = builder_.build(window_, links_, &counts);
   auto problem = builder_.problem(window_, factors_);
+  if (options_.lrf_mode == "facet" && options_.facet_chi2_probability < 1.0) {
+    const FacetGateCounts gate = gateNewFacets(*problem, window_, &factors_, facet_gate_);
+    if (gate.gated + gate.untestable > 0) {
+      counts.range_facet -= gate.gated + gate.untestable;
+      problem = builder_.problem(window_, factors_);
+    }
+    set("facets_gated", gate.gated);
+  }
 
   ceres::Solver::Options so;
   so.linear_solver_type = options_.linear_solver == "sparse_schur"  ? ceres::SPARSE_SCHUR

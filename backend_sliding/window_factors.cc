@@ -161,6 +161,7 @@ void WindowFactorBuilder::addFacetFactors(WindowState& window, std::vector<Windo
                                           FactorCounts* counts) const {
   for (auto& [frame, state] : window.frames) {
     if (!state.range || state.facet_in_prior) continue;
+    if (state.facet_gate == WindowFrame::FacetGate::kGated) continue;
     const auto lrf_px = beam_.pixel(camera_, *state.range);
     if (!lrf_px) continue;
     const Eigen::Isometry3d T_WC =

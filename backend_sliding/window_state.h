@@ -39,6 +39,10 @@ struct WindowFrame {
   // Its range facet went into the prior (with a vertex feature that left): the reading is
   // used, and no new facet is built from it.
   bool facet_in_prior = false;
+  // The χ² gate's verdict on its reading (backend_sliding/facet_gate.h): a gated reading is
+  // never used, an accepted one enters every solve as a facet.
+  enum class FacetGate { kUntested, kAccepted, kGated };
+  FacetGate facet_gate = FacetGate::kUntested;
   // First-estimate linearization points, set when a block first enters a Schur-complement
   // prior; marginalizations linearize every factor at these (OKVIS, Basalt).
   std::optional<Vector7> pose_lin;

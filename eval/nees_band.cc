@@ -1,6 +1,6 @@
 #include "eval/nees_band.h"
 
-#include "backend_ekf/chi2.h"
+#include "core/chi2.h"
 #include "core/error.h"
 
 namespace sirvio {

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "backend_ekf/chi2.h"
+#include "core/chi2.h"
 #include "sim/terrain/terrain_factory.h"
 #include "test/backend_ekf/ekf_sim_run.h"
 

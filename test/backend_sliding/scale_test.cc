@@ -101,14 +101,19 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
   // against the attitude-driven velocity drift (docs/sliding_window.md, "Limits").
   // Measuring knobs, without editing: SLIDING_SCALE_DEFAULTS=1 keeps the default feature
   // budget (15), SLIDING_SCALE_KEEP=1 moves the anchors of tracked features
-  // (keep_tracked_features on; 0: off, the default), and a seed no test uses can be tried
-  // with SLIDING_SCALE_SEED=2.
+  // (keep_tracked_features on; 0: off, the default), a seed no test uses can be tried
+  // with SLIDING_SCALE_SEED=2, SLIDING_SCALE_KF_INTERVAL=4 sets keyframe_max_interval, and
+  // SLIDING_SCALE_TRACE=1 prints every 5 s the velocity and attitude errors and the gyro
+  // bias against the simulator's.
   if (!std::getenv("SLIDING_SCALE_DEFAULTS")) options.max_features = 40;
   if (const char* keep = std::getenv("SLIDING_SCALE_KEEP"))
     options.keep_tracked_features = std::string(keep) != "0" ? "on" : "off";
   if (move_anchors) options.keep_tracked_features = "on";
   if (const char* seed_env = std::getenv("SLIDING_SCALE_SEED"))
     seed = std::strtoull(seed_env, nullptr, 10);
+  if (const char* kf = std::getenv("SLIDING_SCALE_KF_INTERVAL"))
+    options.keyframe_max_interval = std::atof(kf);
+  const bool trace = std::getenv("SLIDING_SCALE_TRACE") != nullptr;
   SlidingWindowEstimator estimator(options, sensors);
   sim::SimulationStream stream(sim_options, sensors, seed);
 
@@ -135,6 +140,15 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
     auto& [sum_x, n_x] = sums_x[static_cast<int>(f.t)];
     sum_x += std::abs(est.state.v_WI.x() - truth.v_WI.x());
     ++n_x;
+    if (trace && std::fmod(f.t, 5.0) < 0.05) {
+      const Eigen::Vector3d dth = 2.0 * (truth.q_WI.conjugate() * est.state.q_WI).vec();
+      const Eigen::Vector3d dv = est.state.v_WI - truth.v_WI;
+      const Eigen::Vector3d bg = 1e4 * est.state.b_g, bg_true = 1e4 * truth.b_g;
+      std::printf("t %5.1f  dv %6.2f %6.2f %6.2f m/s  dtheta %6.3f %6.3f %6.3f mrad  "
+                  "b_g %6.3f %6.3f %6.3f (true %6.3f %6.3f %6.3f) 1e-4 rad/s\n",
+                  f.t, dv.x(), dv.y(), dv.z(), 1e3 * dth.x(), 1e3 * dth.y(), 1e3 * dth.z(),
+                  bg.x(), bg.y(), bg.z(), bg_true.x(), bg_true.y(), bg_true.z());
+    }
   };
   if (reveal_at > 0.0)
     hooks.filter = [&](FrameTracks* f) {

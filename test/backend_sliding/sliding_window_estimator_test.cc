@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <map>
 #include <random>
 #include <set>
@@ -209,6 +211,83 @@ TEST(SlidingWindowEstimator, AFeatureWithoutDepthInformationLeavesTheWindow) {
   const FaultRun run = runWithFault({false, true});
   ASSERT_FALSE(run.diverged) << run.reason;
   EXPECT_TRUE(run.unobserved_gone);
+}
+
+
+struct FacetGateRun {
+  int readings = 0;      // LRF readings given
+  int corrupted = 0;     // of them, made twice too long
+  // Corrupted readings the gate tested (a facet could be built for them), and accepted.
+  std::set<double> corrupted_tested, corrupted_accepted;
+  double gated = 0.0;    // facets_gated summed over the frames
+  double v_error = 0.0;  // mean |δv| over the last 5 s
+  bool diverged = false;
+};
+
+// Low flight over flat ground in facet mode; every fifth LRF reading from 5 s on is twice too
+// long when `corrupt` (a beam through a gap to a canyon floor).
+FacetGateRun runFacetGate(double gate_probability, bool corrupt) {
+  SensorOptions sensors;
+  SlidingOptions options = test::testOptions();
+  options.lrf_mode = "facet";
+  options.facet_chi2_probability = gate_probability;
+  SlidingWindowEstimator estimator(options, sensors);
+  sim::SimulationStream stream(test::lowFlight(25.0), sensors, 5);
+  std::mt19937_64 rng(8);
+  test::RunHooks hooks = test::perturbedPriorHooks(rng);
+  FacetGateRun out;
+  int frame = 0, late = 0;
+  std::set<double> corrupted_t;
+  hooks.filter = [&](FrameTracks* f) {
+    if (f->range) ++out.readings;
+    if (corrupt && f->range && f->t >= 5.0 && ++frame % 5 == 0) {
+      f->range->range *= 2.0;
+      ++out.corrupted;
+      corrupted_t.insert(f->t);
+    }
+  };
+  hooks.on_frame = [&](const StateEstimate& est, const NavState& truth, const FrameTracks& f) {
+    for (const auto& [name, value] : estimator.lastFrameDiagnostics())
+      if (name == "facets_gated" && std::isfinite(value)) out.gated += value;
+    using Gate = WindowFrame::FacetGate;
+    for (const auto& [id, w] : SlidingWindowAccess::window(estimator).frames)
+      if (corrupted_t.count(w.t) && w.facet_gate != Gate::kUntested) {
+        out.corrupted_tested.insert(w.t);
+        if (w.facet_gate == Gate::kAccepted) out.corrupted_accepted.insert(w.t);
+      }
+    if (f.t >= 20.0) {
+      out.v_error += (est.state.v_WI - truth.v_WI).norm();
+      ++late;
+    }
+  };
+  test::run(stream, estimator, hooks);
+  out.diverged = estimator.status().diverged();
+  out.v_error /= std::max(late, 1);
+  return out;
+}
+
+// xVIO's χ² gate on the facet: the outlier readings are refused where they are first tested,
+// and the estimate stays where the clean readings put it; without the gate they pull it off.
+TEST(SlidingWindowEstimator, TheFacetGateRefusesRangeOutliers) {
+  const FacetGateRun clean = runFacetGate(0.95, false);
+  const FacetGateRun gated = runFacetGate(0.95, true);
+  const FacetGateRun open = runFacetGate(1.0, true);
+  std::printf("clean: %d readings, %.0f gated, |dv| %.3f; outliers: %d of them, %zu tested, "
+              "%zu accepted, %.0f gated in all, |dv| %.3f; no gate: %.0f gated, |dv| %.3f\n",
+              clean.readings, clean.gated, clean.v_error, gated.corrupted,
+              gated.corrupted_tested.size(), gated.corrupted_accepted.size(), gated.gated,
+              gated.v_error, open.gated, open.v_error);
+  ASSERT_FALSE(clean.diverged || gated.diverged || open.diverged);
+  ASSERT_GE(gated.corrupted, 40);
+  // Every outlier that reached a facet is refused (the others had no triangle around the
+  // beam), besides what the clean flight refuses...
+  EXPECT_GE(gated.corrupted_tested.size(), 15u);
+  EXPECT_TRUE(gated.corrupted_accepted.empty());
+  // ...which is about the gate's 5 % of the inliers: a gate whose Σ left out the window's
+  // covariance would refuse most of them (the features' depths carry most of the variance).
+  EXPECT_LT(clean.gated, 0.1 * clean.readings);
+  EXPECT_LT(gated.v_error, clean.v_error + 0.1);
+  EXPECT_EQ(open.gated, 0.0);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-#include "backend_ekf/chi2.h"
+#include "core/chi2.h"
 
 #include <cassert>
 #include <cmath>
