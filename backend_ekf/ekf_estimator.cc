@@ -8,7 +8,6 @@
 #include <limits>
 #include <set>
 
-#include "core/chi2.h"
 #include "backend_ekf/clone_window.h"
 #include "backend_ekf/ekf_state.h"
 #include "backend_ekf/feature_bounds.h"
@@ -16,6 +15,7 @@
 #include "backend_ekf/imu_propagator.h"
 #include "backend_ekf/range_update.h"
 #include "backend_ekf/slam_update.h"
+#include "core/chi2.h"
 #include "core/error.h"
 #include "core/input_checks.h"
 #include "core/lrf_beam.h"

@@ -16,7 +16,7 @@
 //     accepted  ⇔  r² / (1 + j Σ jᵀ) ≤ χ²₁(p).
 // Rough terrain breaks the facet's planarity, and the gate is what keeps the EKF's facet
 // from following it; without a gate the smoother's facet had only the Huber loss
-// (docs/sliding_window.md, "Range facet gate").
+// (docs/sliding_window.md, "The problem", facet gate).
 namespace sirvio {
 
 struct FacetGateCounts {
