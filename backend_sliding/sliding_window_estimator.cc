@@ -277,8 +277,9 @@ class SlidingWindowEstimator::Impl {
     const Eigen::Isometry3d& T_IC = sensors_.camera.T_IC;
     const bool own_reading = mode == "lrf_plane" && anchor.range.has_value();
     const PlaneDepth d =
-        own_reading ? planeInverseDepth(T_WIa, T_IC, uv, 0.0, anchor.range, beam_)
-                    : planeInverseDepth(T_WIa, T_IC, uv, planeHeightForDepth(), std::nullopt, beam_);
+        own_reading
+            ? planeInverseDepth(T_WIa, T_IC, uv, 0.0, anchor.range, beam_)
+            : planeInverseDepth(T_WIa, T_IC, uv, planeHeightForDepth(), std::nullopt, beam_);
     if (!d.valid) return std::nullopt;
     InitialDepth out{d.rho, std::nullopt};
     if (!options_.depth_prior || !own_reading) return out;
@@ -393,7 +394,8 @@ InputStatus SlidingWindowEstimator::Impl::addFrame(const FrameTracks& tracks) {
 
   // Marginalize the oldest state once K keyframes are exceeded.
   const auto t0 = std::chrono::steady_clock::now();
-  int marginalized = 0, moved = 0, prior_rank = window_.prior ? window_.prior->prior->numResiduals() : 0;
+  int marginalized = 0, moved = 0;
+  int prior_rank = window_.prior ? window_.prior->prior->numResiduals() : 0;
   while (window_.numKeyframes() > options_.window_size) {
     try {
       // After a first marginalization in this frame (a promotion added keyframes), the
