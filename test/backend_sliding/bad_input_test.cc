@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "backend_sliding/sliding_window_estimator.h"
 #include "core/config.h"
@@ -115,6 +116,22 @@ TEST(SlidingOptions, ConfigSectionReadsPrintsAndRejectsUnknownKeys) {
   EXPECT_THROW(ConfigFile::fromString("sliding:\n  windowsize: 3\n").read("sliding", p), Error);
   EXPECT_THROW(ConfigFile::fromString("sliding:\n  lrf_mode: laser\n").read("sliding", p), Error);
   EXPECT_THROW(ConfigFile::fromString("sliding:\n  window_size: 1\n").read("sliding", p), Error);
+  // The facet gate's probability lies in (0, 1]; 1 turns the gate off.
+  for (const char* bad : {"0", "-0.5", "1.5", "nan"}) {
+    try {
+      ConfigFile::fromString(std::string("sliding:\n  facet_chi2_probability: ") + bad + "\n")
+          .read("sliding", p);
+      ADD_FAILURE() << "facet_chi2_probability " << bad << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("facet_chi2_probability"), std::string::npos)
+          << e.what();
+    }
+  }
+  ConfigFile::fromString("sliding:\n  facet_chi2_probability: 1\n").read("sliding", p);
+  EXPECT_EQ(p.facet_chi2_probability, 1.0);
+  SlidingOptions out_of_range;
+  out_of_range.facet_chi2_probability = 0.0;
+  EXPECT_THROW(SlidingWindowEstimator(out_of_range, SensorOptions{}), Error);
 }
 
 }  // namespace
