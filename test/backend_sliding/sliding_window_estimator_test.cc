@@ -213,7 +213,6 @@ TEST(SlidingWindowEstimator, AFeatureWithoutDepthInformationLeavesTheWindow) {
   EXPECT_TRUE(run.unobserved_gone);
 }
 
-
 struct FacetGateRun {
   int readings = 0;      // LRF readings given
   int corrupted = 0;     // of them, made twice too long
@@ -267,7 +266,8 @@ FacetGateRun runFacetGate(double gate_probability, bool corrupt) {
 }
 
 // xVIO's χ² gate on the facet: the outlier readings are refused where they are first tested,
-// and the estimate stays where the clean readings put it; without the gate they pull it off.
+// and the estimate stays where the clean readings put it. Without the gate they enter the
+// solves, where on this flight the window's Huber loss bounds their pull (measured: no worse).
 TEST(SlidingWindowEstimator, TheFacetGateRefusesRangeOutliers) {
   const FacetGateRun clean = runFacetGate(0.95, false);
   const FacetGateRun gated = runFacetGate(0.95, true);
@@ -284,7 +284,7 @@ TEST(SlidingWindowEstimator, TheFacetGateRefusesRangeOutliers) {
   EXPECT_GE(gated.corrupted_tested.size(), 15u);
   EXPECT_TRUE(gated.corrupted_accepted.empty());
   // ...which is about the gate's 5 % of the inliers: a gate whose Σ left out the window's
-  // covariance would refuse most of them (the features' depths carry most of the variance).
+  // covariance (the features' depths carry most of the variance) refuses 15.5 % of them.
   EXPECT_LT(clean.gated, 0.1 * clean.readings);
   EXPECT_LT(gated.v_error, clean.v_error + 0.1);
   EXPECT_EQ(open.gated, 0.0);
