@@ -46,7 +46,7 @@ const std::vector<std::string>& diagnosticNames() {
       "cost_after",     "solve_ms",          "marginalization_ms", "covariance_ms",
       "marginalized_features", "prior_rank", "promoted_frames",    "range_features_lost",
       "repropagations", "imu_gaps",      "moved_features",     "features_dropped",
-      "facets_gated"};
+      "facets_gated",   "facet_gate_ms"};
   return names;
 }
 
@@ -595,12 +595,14 @@ bool SlidingWindowEstimator::Impl::solveAndRecover(double t) {
   if (unobserved) factors_ = builder_.build(window_, links_, &counts);
   auto problem = builder_.problem(window_, factors_);
   if (options_.lrf_mode == "facet" && options_.facet_chi2_probability < 1.0) {
+    const auto t_gate = std::chrono::steady_clock::now();
     const FacetGateCounts gate = gateNewFacets(*problem, window_, &factors_, facet_gate_);
     if (gate.gated + gate.untestable > 0) {
       counts.range_facet -= gate.gated + gate.untestable;
       problem = builder_.problem(window_, factors_);
     }
     set("facets_gated", gate.gated);
+    set("facet_gate_ms", msSince(t_gate));
   }
 
   ceres::Solver::Options so;

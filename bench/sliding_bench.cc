@@ -1,6 +1,6 @@
-// ms per keyframe of the sliding-window smoother (solve + marginalization + covariance) on
-// a feature-level flight 400 m over flat ground, for K = 10 and the EKF's budget of 15
-// features and a larger one of 50. Each benchmark runs the whole 20 s flight; the counters
+// ms per keyframe of the sliding-window smoother (solve + marginalization + covariance, and
+// the facet gate in facet mode) on a feature-level flight 400 m over flat ground, for K = 10
+// and the EKF's budget of 15 features and a larger one of 50. Each benchmark runs the whole 20 s flight; the counters
 // are means over the keyframes after the first 5 s (the window full): the estimator's own
 // wall-clock figures (solve, marginalization, covariance) and the CPU time of the whole
 // addFrame call on a keyframe.
@@ -45,14 +45,10 @@ double valueOf(const FrameDiagnostics& d, const std::string& name) {
   return 0.0;
 }
 
-void BM_SlidingKeyframe(benchmark::State& state) {
+// Runs the flight once per iteration and sets the per-keyframe counters.
+void runFlight(const SlidingOptions& options, benchmark::State& state) {
   SensorOptions sensors;
-  SlidingOptions options;
-  options.window_size = static_cast<int>(state.range(0));
-  options.max_features = static_cast<int>(state.range(1));
-  const char* solvers[] = {"sparse_normal_cholesky", "sparse_schur", "dense_schur"};
-  options.linear_solver = solvers[state.range(2)];
-  double solve = 0, marg = 0, cov = 0, cpu = 0;
+  double solve = 0, marg = 0, cov = 0, gate = 0, cpu = 0;
   int keyframes = 0;
   for (auto _ : state) {
     SlidingWindowEstimator estimator(options, sensors);
@@ -77,6 +73,7 @@ void BM_SlidingKeyframe(benchmark::State& state) {
         solve += valueOf(d, "solve_ms");
         marg += valueOf(d, "marginalization_ms");
         cov += valueOf(d, "covariance_ms");
+        gate += valueOf(d, "facet_gate_ms");
         ++keyframes;
       }
     }
@@ -86,9 +83,29 @@ void BM_SlidingKeyframe(benchmark::State& state) {
   state.counters["solve_ms"] = solve / keyframes;
   state.counters["marg_ms"] = marg / keyframes;
   state.counters["cov_ms"] = cov / keyframes;
-  state.counters["ms_per_keyframe"] = (solve + marg + cov) / keyframes;
+  state.counters["gate_ms"] = gate / keyframes;
+  state.counters["ms_per_keyframe"] = (solve + marg + cov + gate) / keyframes;
   state.counters["cpu_ms_per_keyframe"] = cpu / keyframes;
 }
+
+void BM_SlidingKeyframe(benchmark::State& state) {
+  SlidingOptions options;
+  options.window_size = static_cast<int>(state.range(0));
+  options.max_features = static_cast<int>(state.range(1));
+  const char* solvers[] = {"sparse_normal_cholesky", "sparse_schur", "dense_schur"};
+  options.linear_solver = solvers[state.range(2)];
+  runFlight(options, state);
+}
+
+// The range-facet mode at the defaults (K = 10, 15 features, dense Schur), with its χ² gate
+// (Arg 1) and without (Arg 0): the gate's QR of the window at every new reading.
+void BM_SlidingFacetKeyframe(benchmark::State& state) {
+  SlidingOptions options;
+  options.lrf_mode = "facet";
+  options.facet_chi2_probability = state.range(0) ? 0.95 : 1.0;
+  runFlight(options, state);
+}
+BENCHMARK(BM_SlidingFacetKeyframe)->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);
 
 // Args: window K, max features, linear solver (0 sparse normal Cholesky, 1 sparse Schur,
 // 2 dense Schur).
