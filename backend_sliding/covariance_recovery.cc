@@ -53,23 +53,25 @@ WindowSquareRoot windowSquareRoot(ceres::Problem& problem, WindowState& window,
   // Panels: one per feature, one per older state (pose and speed-bias together), the newest
   // state last.
   std::vector<int> starts = {0};
+  int next = 0;  // tangent offset of the next block
   auto add = [&](double* block) {
-    out.column[block] = starts.back();
+    out.column[block] = next;
     eo.parameter_blocks.push_back(block);
-    return problem.ParameterBlockTangentSize(block);
+    next += problem.ParameterBlockTangentSize(block);
   };
-  for (auto& [track, f] : window.features) starts.push_back(starts.back() + add(f.block));
+  for (auto& [track, f] : window.features) {
+    add(f.block);
+    starts.push_back(next);
+  }
   for (auto& [id, f] : window.frames)
     if (id != newest.frame) {
-      const int n_pose = add(f.pose);
-      out.column[f.speed_bias] = starts.back() + n_pose;
-      eo.parameter_blocks.push_back(f.speed_bias);
-      starts.push_back(starts.back() + n_pose + problem.ParameterBlockTangentSize(f.speed_bias));
+      add(f.pose);
+      add(f.speed_bias);
+      starts.push_back(next);
     }
-  const int n_pose = add(newest.pose);
-  out.column[newest.speed_bias] = starts.back() + n_pose;
-  eo.parameter_blocks.push_back(newest.speed_bias);
-  starts.push_back(starts.back() + n_pose + problem.ParameterBlockTangentSize(newest.speed_bias));
+  add(newest.pose);
+  add(newest.speed_bias);
+  starts.push_back(next);
   ceres::CRSMatrix crs;
   if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &crs)) {
     out.failure = "a factor cannot be evaluated at the solution";

@@ -3,7 +3,6 @@
 #include <Eigen/Core>
 
 #include "backend_sliding/covariance_recovery.h"
-#include "factors/pose_manifold.h"
 
 namespace sirvio {
 
@@ -33,25 +32,20 @@ FacetGateCounts gateNewFacets(ceres::Problem& problem, WindowState& window,
       continue;
     }
     const WindowFactor& f = (*factors)[k];
-    std::vector<const double*> params;
-    std::vector<Eigen::Matrix<double, 1, Eigen::Dynamic>> J_ambient;
+    // Ceres' own evaluation: the raw whitened residual (no loss) and its Jacobians in each
+    // block's tangent space (PoseManifold applied).
+    std::vector<Eigen::Matrix<double, 1, Eigen::Dynamic>> J_tangent;
     std::vector<double*> jacobians;
-    for (const BlockRef& b : f.blocks) {
-      params.push_back(window.block(b));
-      J_ambient.emplace_back(1, b.priorBlock().ambient_size);
-    }
-    for (auto& J : J_ambient) jacobians.push_back(J.data());
-    double r = 0.0;
+    for (const BlockRef& b : f.blocks)
+      J_tangent.emplace_back(1, problem.ParameterBlockTangentSize(window.block(b)));
+    for (auto& J : J_tangent) jacobians.push_back(J.data());
+    double cost = 0.0, r = 0.0;
     bool accepted = false;
-    if (f.cost->Evaluate(params.data(), &r, jacobians.data())) {
+    if (problem.EvaluateResidualBlock(ids[k], false, &cost, &r, jacobians.data())) {
       Eigen::RowVectorXd j = Eigen::RowVectorXd::Zero(root.R.cols());
-      for (size_t b = 0; b < f.blocks.size(); ++b) {
-        const int c = root.column.at(params[b]);
-        if (f.blocks[b].kind == BlockRef::Kind::kPose)
-          j.segment<6>(c) += J_ambient[b] * posePlusJacobian(params[b]);
-        else
-          j.segment(c, J_ambient[b].cols()) += J_ambient[b];
-      }
+      for (size_t b = 0; b < f.blocks.size(); ++b)
+        j.segment(root.column.at(window.block(f.blocks[b])), J_tangent[b].cols()) +=
+            J_tangent[b];
       accepted = r * r / (1.0 + root.marginalVariance(j)) <= threshold;
     }
     ++counts.tested;

@@ -1,9 +1,9 @@
 // ms per keyframe of the sliding-window smoother (solve + marginalization + covariance, and
 // the facet gate in facet mode) on a feature-level flight 400 m over flat ground, for K = 10
-// and the EKF's budget of 15 features and a larger one of 50. Each benchmark runs the whole 20 s flight; the counters
-// are means over the keyframes after the first 5 s (the window full): the estimator's own
-// wall-clock figures (solve, marginalization, covariance) and the CPU time of the whole
-// addFrame call on a keyframe.
+// and the EKF's budget of 15 features and a larger one of 50. Each benchmark runs the whole
+// 20 s flight; the counters are means over the keyframes after the first 5 s (the window
+// full): the estimator's own wall-clock figures (solve, marginalization, covariance, gate)
+// and the CPU time of the whole addFrame call on a keyframe.
 #include <benchmark/benchmark.h>
 
 #include <time.h>

@@ -141,8 +141,8 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
     sum_x += std::abs(est.state.v_WI.x() - truth.v_WI.x());
     ++n_x;
     if (trace && std::fmod(f.t, 5.0) < 0.05) {
-      const Eigen::Vector3d dth = 2.0 * (truth.q_WI.conjugate() * est.state.q_WI).vec();
-      const Eigen::Vector3d dv = est.state.v_WI - truth.v_WI;
+      const auto e = test::stateError(est.state, truth);  // [δp δv δθ δb_g δb_a]
+      const Eigen::Vector3d dv = e.segment<3>(3), dth = e.segment<3>(6);
       const Eigen::Vector3d bg = 1e4 * est.state.b_g, bg_true = 1e4 * truth.b_g;
       std::printf("t %5.1f  dv %6.2f %6.2f %6.2f m/s  dtheta %6.3f %6.3f %6.3f mrad  "
                   "b_g %6.3f %6.3f %6.3f (true %6.3f %6.3f %6.3f) 1e-4 rad/s\n",
