@@ -36,7 +36,7 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
     auto anchor =
         options.keepsTrackedFeatures() ? nextAnchor(window, f, T_IC) : std::nullopt;
     // The change of variable is also taken at the linearization point: it must exist there.
-    const bool fej = options.first_estimate_jacobians;
+    const bool fej = options.firstEstimateJacobians();
     if (anchor &&
         !reanchorFeature(
              InverseDepthFeature(window.linearizationValue(BlockRef::feature(track), fej).data()),
@@ -101,16 +101,16 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
   for (const WindowFactor* f : selected)
     for (const BlockRef& b : f->blocks)
       if (!values.count(b))
-        values.emplace(b, window.linearizationValue(b, options.first_estimate_jacobians));
+        values.emplace(b, window.linearizationValue(b, options.firstEstimateJacobians()));
   for (const auto& [track, anchor] : moved) {
     const BlockRef f = BlockRef::feature(track), a = BlockRef::pose(anchor);
     if (!values.count(f)) continue;  // no factor of it is folded in: nothing to change
     if (!values.count(a))
-      values.emplace(a, window.linearizationValue(a, options.first_estimate_jacobians));
+      values.emplace(a, window.linearizationValue(a, options.firstEstimateJacobians()));
     if (!values.count(BlockRef::pose(oldest)))
       values.emplace(BlockRef::pose(oldest),
                      window.linearizationValue(BlockRef::pose(oldest),
-                                               options.first_estimate_jacobians));
+                                               options.firstEstimateJacobians()));
   }
 
   // A throw-away problem over copies of those values: Ceres' own evaluator gives the

@@ -56,21 +56,27 @@ struct SlidingOptions {
   int num_threads = 1;
 
   // Marginalization.
-  bool first_estimate_jacobians = true;  // linearize marginalized factors at the prior's x_lin
+  // on: marginalized factors take their Jacobians at the blocks' first estimates, the prior's
+  // x_lin (OKVIS, Basalt); off: at the current estimate, as the EKF linearizes. auto: on
+  // unless anchors move. A moved feature's change of variable is then taken at first
+  // estimates of different ages (the feature's from one marginalization, its old and new
+  // anchors' from others), and the prior is built at a point no estimate ever held: on the
+  // first 6 Monte Carlo descents with range features 4 diverged with FEJ, 0 without
+  // (docs/sliding_window.md, "Features whose anchor leaves").
+  std::string first_estimate_jacobians = "auto";  // auto | on | off
   // The window's own factors also take their Jacobians at the first estimates of the blocks
   // in the prior, residuals at the current values (Basalt; factors/first_estimate_cost.h).
   bool first_estimate_window = false;
   // A still-tracked feature whose anchor leaves keeps its block, anchored at the next
   // keyframe that sees it, with the information of the leaving state's factors in the prior
   // (OpenVINS, Basalt, and the EKF's SLAM features); else it is marginalized with the state
-  // and retires (its track may come back, readmit_tracks). auto: on with the LRF. Off by
-  // default: on, the prior becomes overconfident on the descents (4 of the first 6 Monte
-  // Carlo runs diverged with range features, attitude NEES in the thousands; 0 of 6 off), and
-  // without the LRF it gains scale information nothing measures (σ_ε 0.026 against 0.13).
-  // Its price: retiring, the window loses the long tracks that hold the attitude at 12 km,
-  // and the 200 s scale test drifts to 24 m/s (0.32 with it on). docs/sliding_window.md,
-  // "Limits".
-  std::string keep_tracked_features = "off";  // off | on | auto
+  // and retires (its track may come back, readmit_tracks). auto (the default): on with range
+  // features, whose long tracks hold the attitude at 12 km (the scale test passes on 6 of 7
+  // seeds kept, 4 retiring); off without the LRF, where moved anchors give the prior scale
+  // information nothing measures (σ_ε 0.08 against 0.16), and with the facet (on 6 descents
+  // NEES_v 94 kept against 16 retiring). docs/sliding_window.md, "Features whose anchor
+  // leaves".
+  std::string keep_tracked_features = "auto";  // auto | on | off
   // A track whose feature retired with its anchor may return as a new feature, from the
   // images after those whose observations went into the prior (nothing counted twice).
   bool readmit_tracks = true;
@@ -89,7 +95,11 @@ struct SlidingOptions {
 
   bool keepsTrackedFeatures() const {
     if (keep_tracked_features != "auto") return keep_tracked_features == "on";
-    return lrf_mode != "none";
+    return lrf_mode == "range_feature";
+  }
+  bool firstEstimateJacobians() const {
+    if (first_estimate_jacobians != "auto") return first_estimate_jacobians == "on";
+    return !keepsTrackedFeatures();
   }
 
   // The depth initialization in effect: pose_prior without LRF, lrf_plane with it.
@@ -140,12 +150,14 @@ struct SlidingOptions {
             Check::oneOf({"sparse_normal_cholesky", "sparse_schur", "dense_schur"}));
     v.field("num_threads", num_threads, "solver threads", Check::atLeast(1));
     v.field("first_estimate_jacobians", first_estimate_jacobians,
-            "marginalize at the blocks' first linearization point");
+            "auto | on | off (auto: on unless anchors move): marginalize at the blocks' "
+            "first linearization point",
+            Check::oneOf({"auto", "on", "off"}));
     v.field("first_estimate_window", first_estimate_window,
             "the window's factors take their Jacobians at the first estimates of prior blocks");
     v.field("keep_tracked_features", keep_tracked_features,
-            "off | on | auto (on with the LRF): a tracked feature whose anchor leaves moves "
-            "its anchor to the next keyframe",
+            "auto | on | off (auto: on with range features): a tracked feature whose anchor "
+            "leaves moves its anchor to the next keyframe",
             Check::oneOf({"auto", "on", "off"}));
     v.field("readmit_tracks", readmit_tracks,
             "a retired feature's track may return as a new feature from later images");

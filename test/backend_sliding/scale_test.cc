@@ -101,10 +101,11 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
   // against the attitude-driven velocity drift (docs/sliding_window.md, "Limits").
   // Measuring knobs, without editing: SLIDING_SCALE_DEFAULTS=1 keeps the default feature
   // budget (15), SLIDING_SCALE_KEEP=1 moves the anchors of tracked features
-  // (keep_tracked_features on; 0: off, the default), a seed no test uses can be tried
+  // (keep_tracked_features on; 0: off; unset: auto, on with range features), a seed no test
+  // uses can be tried
   // with SLIDING_SCALE_SEED=2, SLIDING_SCALE_KF_INTERVAL=4 sets keyframe_max_interval, and
   // SLIDING_SCALE_TRACE=1 prints every 5 s the velocity and attitude errors and the gyro
-  // bias against the simulator's.
+  // bias against the simulator's; SLIDING_SCALE_FEJ=0 turns first-estimate Jacobians off.
   if (!std::getenv("SLIDING_SCALE_DEFAULTS")) options.max_features = 40;
   if (const char* keep = std::getenv("SLIDING_SCALE_KEEP"))
     options.keep_tracked_features = std::string(keep) != "0" ? "on" : "off";
@@ -113,6 +114,8 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
     seed = std::strtoull(seed_env, nullptr, 10);
   if (const char* kf = std::getenv("SLIDING_SCALE_KF_INTERVAL"))
     options.keyframe_max_interval = std::atof(kf);
+  if (const char* fej = std::getenv("SLIDING_SCALE_FEJ"))
+    options.first_estimate_jacobians = std::string(fej) != "0" ? "on" : "off";
   const bool trace = std::getenv("SLIDING_SCALE_TRACE") != nullptr;
   SlidingWindowEstimator estimator(options, sensors);
   sim::SimulationStream stream(sim_options, sensors, seed);
