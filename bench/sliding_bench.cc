@@ -107,6 +107,21 @@ void BM_SlidingFacetKeyframe(benchmark::State& state) {
 }
 BENCHMARK(BM_SlidingFacetKeyframe)->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);
 
+// Range features at the defaults, whose tracked features keep their blocks when their anchor
+// leaves (Arg 1, keep_tracked_features auto), against retiring them with it (Arg 0, off, with
+// first-estimate Jacobians): the price of the longer tracks and of their blocks in the prior.
+void BM_SlidingKeptFeaturesKeyframe(benchmark::State& state) {
+  SlidingOptions options;
+  options.lrf_mode = "range_feature";
+  if (state.range(0) == 0) options.keep_tracked_features = "off";
+  runFlight(options, state);
+}
+BENCHMARK(BM_SlidingKeptFeaturesKeyframe)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+
 // Args: window K, max features, linear solver (0 sparse normal Cholesky, 1 sparse Schur,
 // 2 dense Schur).
 BENCHMARK(BM_SlidingKeyframe)

@@ -183,7 +183,7 @@ def single_run(dir_, estimators, title):
             ax.plot(t, ev, color=colour, lw=1.0, label=label)
         ax.set_yscale("log")
         ax.set_ylabel("|v_true - v_est| [m/s]")
-        ax.set_title(f"{backend}: velocity error with and without range features (paper Fig. 5)")
+        ax.set_title(f"{backend}: velocity error of each LRF mode")
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8)
     axes[-1, 0].set_xlabel("t [s]")

@@ -203,6 +203,8 @@ TEST(SlidingScaleTest, RangeFeaturesRecoverTheScaleWithin60s) {
   EXPECT_GE(first, 0);
   EXPECT_LE(first, 60);
   // And it stays near: the mean over 40-60 s is below 15% of the initial error.
+  std::printf("mean |dv| over 40-60 s: %.3f m/s (bound %.3f)\n", meanError(run, 40, 60),
+              0.15 * run.initial_v_error);
   EXPECT_LT(meanError(run, 40, 60), 0.15 * run.initial_v_error);
   // The prior now holds the scale the range features measured.
   std::printf("prior scale sigma with range features: %.4f\n", run.prior_scale_sigma);
