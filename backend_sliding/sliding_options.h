@@ -71,11 +71,11 @@ struct SlidingOptions {
   // keyframe that sees it, with the information of the leaving state's factors in the prior
   // (OpenVINS, Basalt, and the EKF's SLAM features); else it is marginalized with the state
   // and retires (its track may come back, readmit_tracks). auto (the default): on with range
-  // features, whose long tracks hold the attitude at 12 km (the scale test passes on 6 of 7
-  // seeds kept, 4 retiring); off without the LRF, where moved anchors give the prior scale
-  // information nothing measures (σ_ε 0.08 against 0.16), and with the facet (on 6 descents
-  // NEES_v 94 kept against 16 retiring). docs/sliding_window.md, "Features whose anchor
-  // leaves".
+  // features, whose long tracks hold the attitude at 12 km (the scale test passes on 8 of 9
+  // seeds kept; retiring, seeds 2, 3 and 4 failed); off without the LRF, where moved anchors
+  // give the prior scale information nothing measures (σ_ε 0.08 against 0.16), and with the
+  // facet (on 6 descents NEES_v 94 kept against 16 retiring). docs/sliding_window.md,
+  // "Features whose anchor leaves".
   std::string keep_tracked_features = "auto";  // auto | on | off
   // A track whose feature retired with its anchor may return as a new feature, from the
   // images after those whose observations went into the prior (nothing counted twice).

@@ -134,5 +134,39 @@ TEST(SlidingOptions, ConfigSectionReadsPrintsAndRejectsUnknownKeys) {
   EXPECT_THROW(SlidingWindowEstimator(out_of_range, SensorOptions{}), Error);
 }
 
+// auto: range features keep their tracked features and are then marginalized at the current
+// estimate; the other modes retire them with first estimates; on and off override auto.
+TEST(SlidingOptions, AutoKeepsTrackedFeaturesWithRangeFeaturesOnly) {
+  SlidingOptions o;
+  for (const char* mode : {"none", "facet", "range_feature"}) {
+    o.lrf_mode = mode;
+    const bool range_features = std::string(mode) == "range_feature";
+    EXPECT_EQ(o.keepsTrackedFeatures(), range_features) << mode;
+    EXPECT_EQ(o.firstEstimateJacobians(), !range_features) << mode;
+  }
+  o.lrf_mode = "range_feature";
+  o.first_estimate_jacobians = "on";
+  EXPECT_TRUE(o.firstEstimateJacobians());
+  o.lrf_mode = "facet";
+  o.keep_tracked_features = "on";
+  o.first_estimate_jacobians = "auto";
+  EXPECT_TRUE(o.keepsTrackedFeatures());
+  EXPECT_FALSE(o.firstEstimateJacobians());
+  o.first_estimate_jacobians = "off";
+  o.keep_tracked_features = "off";
+  EXPECT_FALSE(o.firstEstimateJacobians());
+  // The old boolean spelling is refused with the key's name.
+  SlidingOptions p;
+  try {
+    ConfigFile::fromString("sliding:\n  first_estimate_jacobians: true\n").read("sliding", p);
+    ADD_FAILURE() << "first_estimate_jacobians: true was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("first_estimate_jacobians"), std::string::npos)
+        << e.what();
+  }
+  ConfigFile::fromString("sliding:\n  first_estimate_jacobians: off\n").read("sliding", p);
+  EXPECT_FALSE(p.firstEstimateJacobians());
+}
+
 }  // namespace
 }  // namespace sirvio

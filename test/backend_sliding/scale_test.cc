@@ -102,10 +102,10 @@ ScaleRun runScaleTest(const std::string& lrf_mode, uint64_t seed, double duratio
   // Measuring knobs, without editing: SLIDING_SCALE_DEFAULTS=1 keeps the default feature
   // budget (15), SLIDING_SCALE_KEEP=1 moves the anchors of tracked features
   // (keep_tracked_features on; 0: off; unset: auto, on with range features), a seed no test
-  // uses can be tried
-  // with SLIDING_SCALE_SEED=2, SLIDING_SCALE_KF_INTERVAL=4 sets keyframe_max_interval, and
+  // uses can be tried with SLIDING_SCALE_SEED=2, SLIDING_SCALE_KF_INTERVAL=4 sets
+  // keyframe_max_interval, SLIDING_SCALE_FEJ=0|1 sets first_estimate_jacobians off|on, and
   // SLIDING_SCALE_TRACE=1 prints every 5 s the velocity and attitude errors and the gyro
-  // bias against the simulator's; SLIDING_SCALE_FEJ=0 turns first-estimate Jacobians off.
+  // bias against the simulator's.
   if (!std::getenv("SLIDING_SCALE_DEFAULTS")) options.max_features = 40;
   if (const char* keep = std::getenv("SLIDING_SCALE_KEEP"))
     options.keep_tracked_features = std::string(keep) != "0" ? "on" : "off";
