@@ -26,6 +26,8 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
   const uint64_t oldest = window.frames.begin()->first;
   const WindowFrame& newest = window.newest();
   const bool drop_newest = !newest.keyframe;
+  // Linearization values: first estimates, or the current estimate where anchors move.
+  const bool fej = options.firstEstimateJacobians();
 
   // Features anchored at x_0 that the window still tracks stay, anchored at their next
   // keyframe (the change of variable below); the others are eliminated with x_0.
@@ -36,7 +38,6 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
     auto anchor =
         options.keepsTrackedFeatures() ? nextAnchor(window, f, T_IC) : std::nullopt;
     // The change of variable is also taken at the linearization point: it must exist there.
-    const bool fej = options.firstEstimateJacobians();
     if (anchor &&
         !reanchorFeature(
              InverseDepthFeature(window.linearizationValue(BlockRef::feature(track), fej).data()),
@@ -101,16 +102,15 @@ MarginalizationReport marginalizeOldest(WindowState& window, ImuLinks& links,
   for (const WindowFactor* f : selected)
     for (const BlockRef& b : f->blocks)
       if (!values.count(b))
-        values.emplace(b, window.linearizationValue(b, options.firstEstimateJacobians()));
+        values.emplace(b, window.linearizationValue(b, fej));
   for (const auto& [track, anchor] : moved) {
     const BlockRef f = BlockRef::feature(track), a = BlockRef::pose(anchor);
     if (!values.count(f)) continue;  // no factor of it is folded in: nothing to change
     if (!values.count(a))
-      values.emplace(a, window.linearizationValue(a, options.firstEstimateJacobians()));
+      values.emplace(a, window.linearizationValue(a, fej));
     if (!values.count(BlockRef::pose(oldest)))
       values.emplace(BlockRef::pose(oldest),
-                     window.linearizationValue(BlockRef::pose(oldest),
-                                               options.firstEstimateJacobians()));
+                     window.linearizationValue(BlockRef::pose(oldest), fej));
   }
 
   // A throw-away problem over copies of those values: Ceres' own evaluator gives the
