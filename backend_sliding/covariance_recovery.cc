@@ -30,13 +30,26 @@ bool staircaseR(Eigen::MatrixXd& J, const std::vector<int>& first_column,
     int active = c0;
     for (int r = c0; r < entered; ++r)
       if (!J.block(r, c0, 1, w).isZero(0.0)) {
-        if (r != active) J.row(r).swap(J.row(active));
+        // Unfinished rows are zero left of c0 (earlier panels cleared them).
+        if (r != active) J.block(r, c0, 1, n - c0).swap(J.block(active, c0, 1, n - c0));
         ++active;
       }
     const int rows = active - c0;
     if (rows < w) return false;
     Eigen::HouseholderQR<Eigen::MatrixXd> qr(J.block(c0, c0, rows, w));
-    if (c1 < n) J.block(c0, c1, rows, n - c1).applyOnTheLeft(qr.householderQ().adjoint());
+    // The reflections mix only these rows, so a later column zero in all of them stays zero:
+    // Qᵀ goes to the runs of columns where some row is non-zero (a feature's rows touch the
+    // few states that see it). Each column's arithmetic is the same as over the whole block.
+    for (int c = c1; c < n;) {
+      if (J.block(c0, c, rows, 1).isZero(0.0)) {
+        ++c;
+        continue;
+      }
+      int end = c + 1;
+      while (end < n && !J.block(c0, end, rows, 1).isZero(0.0)) ++end;
+      J.block(c0, c, rows, end - c).applyOnTheLeft(qr.householderQ().adjoint());
+      c = end;
+    }
     J.block(c0, c0, rows, w) = qr.matrixQR().triangularView<Eigen::Upper>();
   }
   return true;
