@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "sim/render/albedo.h"
+#include "sim/render/shading_kernel.h"
 #include "sim/render/terrain_view_mesh.h"
 #include "sim/render/triangle_rasterizer.h"
 
@@ -104,49 +105,43 @@ cv::Mat TerrainRenderer::render(const PinholeCamera& camera, const Eigen::Isomet
   });
 
   const auto rays = bearings(camera);
-  const Eigen::Matrix3d R_WC = T_WC.linear();
-  const Eigen::Vector3d p_WC = T_WC.translation();
-  const double inv_sun_z = 1.0 / sun_W_.z();
+  shading_kernel::View view;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) view.R_WC[3 * r + c] = T_WC.linear()(r, c);
+    view.p_WC[r] = T_WC.translation()[r];
+    view.sun_W[r] = sun_W_[r];
+  }
+  view.inv_fx = 1.0 / camera.fx();
+  view.inv_sun_z = 1.0 / sun_W_.z();
   const double ambient = options_.ambient;
   const double gain = 255.0 * options_.exposure;
-  const double inv_fx = 1.0 / camera.fx();
 
   auto shadeRow = [&](int v) {
     uint8_t* row = image.ptr<uint8_t>(v);
     double* drow = depth ? depth->ptr<double>(v) : nullptr;
-    // The row's drawn pixels first (point, normal, footprint), then one albedo batch. The
-    // scratch rows are sized once per thread and filled by index (no per-pixel push_back).
+    // The whole row's geometry in one vectorized pass (drawn or not), then its drawn pixels
+    // gathered for one albedo batch. The scratch rows are sized once per thread.
     thread_local std::vector<int> column;
-    thread_local std::vector<double> x, y, footprint, albedo, lambert;
+    thread_local std::vector<double> x, y, distance, footprint, albedo, lambert;
     if (column.size() < static_cast<size_t>(W)) {
-      for (auto* a : {&x, &y, &footprint, &albedo, &lambert}) a->resize(W);
+      for (auto* a : {&x, &y, &distance, &footprint, &albedo, &lambert}) a->resize(W);
       column.resize(W);
     }
+    const size_t k0 = surface.index(0, v);
+    const double* inv_z = &surface.inv_z[k0];
+    shading_kernel::shadeRow(view, &rays->x[k0], &rays->y[k0], &rays->b2[k0], &rays->norm[k0],
+                             inv_z, &surface.nx[k0], &surface.ny[k0], &surface.nz[k0], x.data(),
+                             y.data(), distance.data(), footprint.data(), lambert.data(), W);
     int drawn = 0;
     for (int u = 0; u < W; ++u) {
-      const size_t k = surface.index(u, v);
-      const double iz = surface.inv_z[k];
-      if (!(iz > 0.0)) {
-        if (drow) drow[u] = 0.0;
-        continue;
-      }
-      // The pixel's point lies on its own ray at the mesh's depth.
-      const Eigen::Vector3d b_C(rays->x[k], rays->y[k], 1.0);
-      const double b2 = rays->b2[k], norm = rays->norm[k];
-      const double distance = norm / iz;
-      const Eigen::Vector3d d_W = R_WC * b_C / norm;
-      const Eigen::Vector3d point = p_WC + distance * d_W;
-      if (drow) drow[u] = distance;
-      const Eigen::Vector3d n =
-          Eigen::Vector3d(surface.nx[k], surface.ny[k], surface.nz[k]).normalized();
+      const bool hit = inv_z[u] > 0.0;
+      if (drow) drow[u] = hit ? distance[u] : 0.0;
+      if (!hit) continue;
       column[drawn] = u;
-      x[drawn] = point.x();
-      y[drawn] = point.y();
-      // A pixel subtends about cos²θ / fx radians at angle θ off the axis (|b|² = 1 / cos²θ);
-      // its footprint on the ground stretches as the surface turns away from the ray.
-      footprint[drawn] = distance * inv_fx / b2 / std::max(std::fabs(n.dot(d_W)), 0.2);
-      // Lambertian, normalized so that level ground under the sun has radiance = albedo.
-      lambert[drawn] = std::max(0.0, n.dot(sun_W_)) * inv_sun_z;
+      x[drawn] = x[u];
+      y[drawn] = y[u];
+      footprint[drawn] = footprint[u];
+      lambert[drawn] = lambert[u];
       ++drawn;
     }
     albedo_->values(x.data(), y.data(), footprint.data(), albedo.data(), drawn);

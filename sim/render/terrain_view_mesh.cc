@@ -188,7 +188,11 @@ PatchMesh meshPatch(const View& view, const Node& n,
     }
   view.terrain.surfacesAtScale(xs.data(), ys.data(), footprints.data(), samples.data(),
                                static_cast<int>(count));
-  std::vector<Eigen::Vector3d> points(count);
+  thread_local std::vector<Eigen::Vector3d> points;
+  points.resize(count);
+  // Room for the skirts and every triangle up front: no reallocation while the patch grows.
+  mesh.vertices.reserve(count + 4 * static_cast<size_t>(P + 1));
+  mesh.triangles.reserve(2 * static_cast<size_t>(P) * P + 8 * static_cast<size_t>(P));
   mesh.vertices.resize(count);
   for (size_t k = 0; k < count; ++k) {
     points[k] = Eigen::Vector3d(xs[k], ys[k], samples[k].height);
