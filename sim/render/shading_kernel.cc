@@ -7,9 +7,9 @@
 
 namespace sirvio::sim::shading_kernel {
 
-// Every sum is taken in the order Eigen takes it for 3-vectors, ((a0 + a1) + a2), and every
-// operation is an IEEE one (no reciprocal estimates), so the vectorized clones give the bits
-// of the scalar expressions the renderer had. The loop has no branch: it vectorizes.
+// Every sum is taken in the order Eigen takes it (below) and every operation is an IEEE one
+// (no reciprocal estimates), so the vectorized clones give the bits of the Eigen expressions
+// the renderer had (test/sim/render/shading_kernel_test.cc). The loop has no branch.
 __attribute__((target_clones("avx512f", "avx2", "default"))) void shadeRow(
     const View& view, const double* __restrict bx, const double* __restrict by,
     const double* __restrict b2, const double* __restrict norm, const double* __restrict inv_z,
@@ -25,10 +25,11 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void shadeRow(
   }
   const double inv_fx = view.inv_fx, inv_sun_z = view.inv_sun_z;
   for (int i = 0; i < n; ++i) {
-    // d_W = R_WC b / |b| with b = [bx, by, 1].
+    // d_W = R_WC b / |b| with b = [bx, by, 1]. Eigen's 3×3 product sums rows 0 and 1 (one
+    // packet) left to right and row 2 (the scalar tail's reduction) as a0 + (a1 + a2).
     const double d0 = (R[0] * bx[i] + R[1] * by[i] + R[2] * 1.0) / norm[i];
     const double d1 = (R[3] * bx[i] + R[4] * by[i] + R[5] * 1.0) / norm[i];
-    const double d2 = (R[6] * bx[i] + R[7] * by[i] + R[8] * 1.0) / norm[i];
+    const double d2 = (R[6] * bx[i] + (R[7] * by[i] + R[8] * 1.0)) / norm[i];
     const double s = norm[i] / inv_z[i];
     distance[i] = s;
     x[i] = p[0] + s * d0;
