@@ -3,6 +3,8 @@
 #include <glog/logging.h>
 #include <yaml-cpp/yaml.h>
 
+#include <opencv2/core/utility.hpp>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -364,10 +366,18 @@ MonteCarloResult runMonteCarlo(const MonteCarloSpec& spec, const MonteCarloOptio
         options.progress(result.runs_done + result.runs_failed, todo.size(), line);
     }
   };
+  // With runs in parallel the cores are full: OpenCV's own workers (the KLT's parallel_for_)
+  // would only take turns with the runs, spin while they wait, and run outside the run
+  // threads whose CPU time cpu_seconds.csv reports. Each call's result is the same in one
+  // thread, so the runs' numbers do not change.
+  const int run_threads = std::min<int>(options.threads, todo.size());
+  const int opencv_threads = cv::getNumThreads();
+  if (run_threads > 1) cv::setNumThreads(1);
   std::vector<std::thread> pool;
-  for (int t = 1; t < std::min<int>(options.threads, todo.size()); ++t) pool.emplace_back(worker);
+  for (int t = 1; t < run_threads; ++t) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
+  if (run_threads > 1) cv::setNumThreads(opencv_threads);
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

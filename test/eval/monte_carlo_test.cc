@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <opencv2/core/utility.hpp>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -233,7 +235,10 @@ TEST(MonteCarloImages, RenderAndFrontEndTimesAreMeasured) {
 TEST_F(MonteCarloTest, TwoShardsMergeToTheUnshardedRunAndThreadsChangeNothing) {
   const auto s = spec(5);
   runMonteCarlo(s, options(*root_ / "shard0", 0, 2));
+  const int opencv_threads = cv::getNumThreads();
   runMonteCarlo(s, options(*root_ / "shard1", 1, 2, 2));  // two threads
+  // Runs in parallel keep OpenCV to one thread each, and give its setting back at the end.
+  EXPECT_EQ(cv::getNumThreads(), opencv_threads);
   EXPECT_TRUE(fs::exists(fs::path(runDir((*root_ / "shard0").string(), 2))));
   EXPECT_FALSE(fs::exists(fs::path(runDir((*root_ / "shard0").string(), 1))));
   mergeMonteCarlo((*root_ / "merged").string(),
