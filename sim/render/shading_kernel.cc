@@ -25,8 +25,8 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void shadeRow(
   }
   const double inv_fx = view.inv_fx, inv_sun_z = view.inv_sun_z;
   for (int i = 0; i < n; ++i) {
-    // d_W = R_WC b / |b| with b = [bx, by, 1]. Eigen's 3×3 product sums rows 0 and 1 (one
-    // packet) left to right and row 2 (the scalar tail's reduction) as a0 + (a1 + a2).
+    // d_W = R_WC b / |b| with b = [bx, by, 1]. Eigen 3.4's 3×3 product (SSE2) sums rows 0
+    // and 1 left to right and row 2 as a0 + (a1 + a2); the test holds the kernel to it.
     const double d0 = (R[0] * bx[i] + R[1] * by[i] + R[2] * 1.0) / norm[i];
     const double d1 = (R[3] * bx[i] + R[4] * by[i] + R[5] * 1.0) / norm[i];
     const double d2 = (R[6] * bx[i] + (R[7] * by[i] + R[8] * 1.0)) / norm[i];
