@@ -203,9 +203,10 @@ TEST(SlidingScaleTest, RangeFeaturesRecoverTheScaleWithin60s) {
   EXPECT_GE(first, 0);
   EXPECT_LE(first, 60);
   // And it stays near: the mean over 40-60 s is below 15% of the initial error.
-  std::printf("mean |dv| over 40-60 s: %.3f m/s (bound %.3f)\n", meanError(run, 40, 60),
+  const double late_error = meanError(run, 40, 60);
+  std::printf("mean |dv| over 40-60 s: %.3f m/s (bound %.3f)\n", late_error,
               0.15 * run.initial_v_error);
-  EXPECT_LT(meanError(run, 40, 60), 0.15 * run.initial_v_error);
+  EXPECT_LT(late_error, 0.15 * run.initial_v_error);
   // The prior now holds the scale the range features measured.
   std::printf("prior scale sigma with range features: %.4f\n", run.prior_scale_sigma);
   EXPECT_LT(run.prior_scale_sigma, 0.05);
