@@ -54,6 +54,11 @@ struct SlidingOptions {
   // (bench/sliding_bench, docs/sliding_window.md, "Speed"), SuiteSparse's is level at 50.
   std::string linear_solver = "dense_schur";
   int num_threads = 1;
+  // true: every image is solved with its observations (then dropped if no keyframe). false:
+  // only keyframes (and images that promote one) are solved; any other image reports the
+  // newest keyframe's solution carried forward by the IMU, its covariance propagated
+  // (backend_sliding/predicted_covariance.h): one solve in 16 on the descents.
+  bool solve_every_image = true;
 
   // Marginalization.
   // on: marginalized factors take their Jacobians at the blocks' first estimates, the prior's
@@ -149,6 +154,8 @@ struct SlidingOptions {
             "sparse_normal_cholesky | sparse_schur | dense_schur",
             Check::oneOf({"sparse_normal_cholesky", "sparse_schur", "dense_schur"}));
     v.field("num_threads", num_threads, "solver threads", Check::atLeast(1));
+    v.field("solve_every_image", solve_every_image,
+            "false: solve keyframes only, IMU-predict the images between");
     v.field("first_estimate_jacobians", first_estimate_jacobians,
             "auto | on | off (auto: on unless anchors move): marginalize at the blocks' "
             "first linearization point",

@@ -16,6 +16,7 @@
 #include "backend_sliding/estimator_access.h"
 #include "backend_sliding/facet_gate.h"
 #include "backend_sliding/marginalizer.h"
+#include "backend_sliding/predicted_covariance.h"
 #include "backend_sliding/window_factors.h"
 #include "backend_sliding/window_state.h"
 #include "core/chi2.h"
@@ -46,7 +47,7 @@ const std::vector<std::string>& diagnosticNames() {
       "cost_after",     "solve_ms",          "marginalization_ms", "covariance_ms",
       "marginalized_features", "prior_rank", "promoted_frames",    "range_features_lost",
       "repropagations", "imu_gaps",      "moved_features",     "features_dropped",
-      "facets_gated",   "facet_gate_ms"};
+      "observations_dropped", "facets_gated", "facet_gate_ms"};
   return names;
 }
 
@@ -297,6 +298,34 @@ class SlidingWindowEstimator::Impl {
   void addOrdinaryFeatures(const FrameTracks& mature);
   bool solveAndRecover(double t);
 
+  // With solve_every_image off, an image that is no keyframe, promoted none and follows the
+  // last solved state directly is not solved: its observations would leave with it at the
+  // next image, and in between they only refine the estimate the IMU already carries.
+  bool predictsInsteadOfSolving(int promoted_before) const {
+    if (options_.solve_every_image || window_.newest().keyframe || promoted_ != promoted_before)
+      return false;
+    if (!last_solved_ || window_.frames.size() < 2 ||
+        window_.numKeyframes() > options_.window_size)
+      return false;
+    return std::prev(window_.frames.end(), 2)->first == last_solved_->frame;
+  }
+
+  // The newest state as insertFrame predicted it from the last solved one, with that state's
+  // marginal covariance carried through their IMU link (predicted_covariance.h).
+  bool reportPrediction(double t) {
+    const auto from = std::prev(window_.frames.end(), 2);
+    const Matrix15 P = predictedCovariance(last_solved_->covariance, from->second.navState(),
+                                           *links_.at(from->first));
+    if (std::sqrt(P.block<3, 3>(0, 0).trace()) > options_.max_position_sigma) {
+      diverge("position sigma beyond max_position_sigma", t);
+      return false;
+    }
+    estimate_.state = window_.newest().navState();
+    estimate_.covariance = P;
+    set("features", window_.features.size());
+    return true;
+  }
+
   // Whether a feature can leave the window with its factors alone: none of them, nor the
   // feature's block, is in the prior.
   bool droppable(uint64_t track) const {
@@ -323,7 +352,13 @@ class SlidingWindowEstimator::Impl {
   std::map<uint64_t, WindowFrame> recent_;  // dropped non-keyframes, for promotion
   uint64_t frame_count_ = 0;
   std::vector<WindowFactor> factors_;  // those of the last solve
+  struct SolvedState {
+    uint64_t frame;
+    Matrix15 covariance;
+  };
+  std::optional<SolvedState> last_solved_;  // the newest state of the last solve
   int imu_gaps_ = 0, promoted_ = 0, range_lost_ = 0, repropagations_ = 0, dropped_ = 0;
+  int dropped_observations_ = 0;
 };
 
 InputStatus SlidingWindowEstimator::Impl::addFrame(const FrameTracks& tracks) {
@@ -385,12 +420,17 @@ InputStatus SlidingWindowEstimator::Impl::addFrame(const FrameTracks& tracks) {
   }
 
   const FrameTracks mature = matureTracks(tracks, options_.min_track_length);
+  const int promoted_before = promoted_;
   if (options_.lrf_mode == "range_feature") addRangeFeatures(mature, frame_index);
   addOrdinaryFeatures(mature);
 
-  if (!solveAndRecover(tracks.t)) return refuse("solve failed: " + status_.reason);
-  set("solved", 1.0);
   set("keyframe", window_.newest().keyframe ? 1.0 : 0.0);
+  if (predictsInsteadOfSolving(promoted_before)) {
+    if (!reportPrediction(tracks.t)) return InputStatus::ok();
+  } else {
+    if (!solveAndRecover(tracks.t)) return refuse("solve failed: " + status_.reason);
+    set("solved", 1.0);
+  }
 
   // Marginalize the oldest state once K keyframes are exceeded.
   const auto t0 = std::chrono::steady_clock::now();
@@ -438,6 +478,7 @@ InputStatus SlidingWindowEstimator::Impl::addFrame(const FrameTracks& tracks) {
   set("imu_gaps", imu_gaps_);
   set("repropagations", repropagations_);
   set("features_dropped", dropped_);
+  set("observations_dropped", dropped_observations_);
   return InputStatus::ok();
 }
 
@@ -563,6 +604,21 @@ bool SlidingWindowEstimator::Impl::solveAndRecover(double t) {
                                       [](const BlockRef& b) {
                                         return b.kind == BlockRef::Kind::kFeature;
                                       });
+    // A feature the prior holds cannot go, but its observation by the newest state, which
+    // no prior holds, can: with keyframe-only solves (solve_every_image off) the newest state
+    // is predicted over up to keyframe_max_interval, and at 200-600 m a point near the image
+    // border may fall behind that prediction.
+    const bool newest_observation = invalid->type == WindowFactor::Type::kReprojection &&
+                                    invalid->blocks[1].id == window_.newest().frame &&
+                                    window_.newest().obs.count(invalid->blocks[2].id) > 0;
+    if (feature != invalid->blocks.end() && !droppable(feature->id) && newest_observation) {
+      LOG(WARNING) << "sliding: t " << t << ": " << describeFactor(*invalid)
+                   << " does not evaluate; the newest state's observation is dropped";
+      window_.newest().obs.erase(invalid->blocks[2].id);
+      ++dropped_observations_;
+      factors_ = builder_.build(window_, links_, &counts);
+      continue;
+    }
     if (feature == invalid->blocks.end() || !droppable(feature->id)) {
       diverge("the solve cannot start: " + describeFactor(*invalid) + " does not evaluate", t);
       return false;
@@ -661,6 +717,7 @@ bool SlidingWindowEstimator::Impl::solveAndRecover(double t) {
   const WindowFrame& newest = window_.newest();
   estimate_.state = newest.navState();
   estimate_.covariance = P;
+  last_solved_ = SolvedState{newest.frame, P};
   return true;
 }
 

@@ -207,6 +207,50 @@ TEST(SlidingWindowEstimator, AFeatureBehindItsCamerasIsDroppedNotADivergence) {
   EXPECT_TRUE(run.corrupted_gone);
 }
 
+// A feature the prior holds cannot leave, but the newest state's observation of it can: at
+// image 55 of a range-feature flight such a feature is put behind every camera (ρ < 0) with
+// its observations kept by no window state but its anchor, so that the next image's own
+// observation does not evaluate. It is dropped, counted, and the run goes on; without the
+// fallback the smoother diverged ("the solve cannot start").
+TEST(SlidingWindowEstimator, ANewestObservationOfAPriorFeatureBehindItsCameraIsDropped) {
+  const SensorOptions sensors;
+  SlidingOptions options = test::testOptions();
+  options.lrf_mode = "range_feature";
+  SlidingWindowEstimator estimator(options, sensors);
+  sim::SimulationStream stream(test::lowFlight(7.0), sensors, 12);
+  std::mt19937_64 rng(5);
+  test::RunHooks hooks = test::perturbedPriorHooks(rng);
+  int frame = 0;
+  uint64_t corrupted = 0;
+  double dropped_observations = 0.0, dropped_features = 0.0;
+  hooks.on_frame = [&](const StateEstimate&, const NavState&, const FrameTracks&) {
+    ++frame;
+    for (const auto& [name, value] : estimator.lastFrameDiagnostics())
+      if (name == "observations_dropped") dropped_observations = value;
+      else if (name == "features_dropped") dropped_features = value;
+    if (frame != 55) return;
+    WindowState& w = SlidingWindowAccess::mutableWindow(estimator);
+    ASSERT_TRUE(w.prior.has_value());
+    for (auto& [track, f] : w.features) {
+      const auto& blocks = w.prior->blocks;
+      if (f.is_range_feature || !w.newest().obs.count(track) ||
+          std::find(blocks.begin(), blocks.end(), BlockRef::feature(track)) == blocks.end())
+        continue;
+      corrupted = track;
+      f.block[2] = -std::abs(f.block[2]);
+      for (auto& [id, wf] : w.frames)
+        if (id != f.anchor) wf.obs.erase(track);
+      break;
+    }
+  };
+  test::run(stream, estimator, hooks);
+  ASSERT_NE(corrupted, 0u) << "no feature of the prior was seen by the newest state";
+  ASSERT_FALSE(estimator.status().diverged()) << estimator.status().reason;
+  EXPECT_GE(frame, 69);
+  EXPECT_GE(dropped_observations, 1.0);
+  EXPECT_EQ(dropped_features, 0.0);
+}
+
 TEST(SlidingWindowEstimator, AFeatureWithoutDepthInformationLeavesTheWindow) {
   const FaultRun run = runWithFault({false, true});
   ASSERT_FALSE(run.diverged) << run.reason;
