@@ -13,7 +13,8 @@
 //   δv_j = δv_i − R_i [Δv]× δθ_i + R_i (∂Δv/∂b_g δb_g + ∂Δv/∂b_a δb_a) + R_i η_v
 //   δθ_j = ΔRᵀ δθ_i + ∂ΔR/∂b_g δb_g + η_θ
 //   δb_j = δb_i + random walk,
-// with [η_θ η_v η_p] the preintegration's noise (Forster et al. T-RO 2017, eqs. 38-44 and 62),
+// with [η_θ η_v η_p] the preintegration's noise (Forster et al. T-RO 2017: bias
+// correction eq. 44, noise propagation eqs. 62-63),
 // so that P_j = Φ P_i Φᵀ + G Σ_η Gᵀ. In the linearized problem this is exactly the marginal
 // covariance of a newest state tied to its predecessor by the IMU factor alone.
 namespace sirvio {

@@ -57,7 +57,8 @@ struct SlidingOptions {
   // true: every image is solved with its observations (then dropped if no keyframe). false:
   // only keyframes (and images that promote one) are solved; any other image reports the
   // newest keyframe's solution carried forward by the IMU, its covariance propagated
-  // (backend_sliding/predicted_covariance.h): one solve in 16 on the descents.
+  // (backend_sliding/predicted_covariance.h): one solve in 16 on the descents, the same
+  // median errors and heavier tails (docs/sliding_window.md, "Keyframe-only solves").
   bool solve_every_image = true;
 
   // Marginalization.

@@ -299,8 +299,9 @@ class SlidingWindowEstimator::Impl {
   bool solveAndRecover(double t);
 
   // With solve_every_image off, an image that is no keyframe, promoted none and follows the
-  // last solved state directly is not solved: its observations would leave with it at the
-  // next image, and in between they only refine the estimate the IMU already carries.
+  // last solved state directly is not solved (its observations leave with it at the next
+  // image). Not the default: the window's states then miss the pull of those observations
+  // before the marginalization linearizes at them (docs/sliding_window.md).
   bool predictsInsteadOfSolving(int promoted_before) const {
     if (options_.solve_every_image || window_.newest().keyframe || promoted_ != promoted_before)
       return false;
