@@ -5,7 +5,7 @@
 
 // The covariance of a state predicted by an IMU preintegration from a state whose marginal
 // covariance is known: what the smoother reports for an image it does not solve
-// (sliding.solve_every_image false, docs/sliding_window.md, "Keyframe-only solves").
+// (sliding.solve_images other than every, docs/sliding_window.md, "Keyframe-only solves").
 //
 // With the deltas corrected to the biases of state i (ImuPreintegration::predict), right
 // perturbations R = R̂ Exp(δθ) and additive p, v, b:

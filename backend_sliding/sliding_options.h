@@ -54,12 +54,15 @@ struct SlidingOptions {
   // (bench/sliding_bench, docs/sliding_window.md, "Speed"), SuiteSparse's is level at 50.
   std::string linear_solver = "dense_schur";
   int num_threads = 1;
-  // true: every image is solved with its observations (then dropped if no keyframe). false:
-  // only keyframes (and images that promote one) are solved; any other image reports the
-  // newest keyframe's solution carried forward by the IMU, its covariance propagated
+  // Which images are solved. every: each image with its observations (then dropped if no
+  // keyframe). keyframes: only keyframes and images that promote one; any other image reports
+  // the newest keyframe's solution carried forward by the IMU, its covariance propagated
   // (backend_sliding/predicted_covariance.h): one solve in 16 on the descents, the same
-  // median errors and heavier tails (docs/sliding_window.md, "Keyframe-only solves").
-  bool solve_every_image = true;
+  // median errors and heavier tails. keyframes_after_first_window: every image until the
+  // first state leaves the window, keyframes only from then on (docs/sliding_window.md,
+  // "Keyframe-only solves").
+  std::string solve_images = "every";
+  bool solvesEveryImage() const { return solve_images == "every"; }
 
   // Marginalization.
   // on: marginalized factors take their Jacobians at the blocks' first estimates, the prior's
@@ -155,8 +158,10 @@ struct SlidingOptions {
             "sparse_normal_cholesky | sparse_schur | dense_schur",
             Check::oneOf({"sparse_normal_cholesky", "sparse_schur", "dense_schur"}));
     v.field("num_threads", num_threads, "solver threads", Check::atLeast(1));
-    v.field("solve_every_image", solve_every_image,
-            "false: solve keyframes only, IMU-predict the images between");
+    v.field("solve_images", solve_images,
+            "every | keyframes | keyframes_after_first_window: which images are solved (the "
+            "others report the IMU prediction)",
+            Check::oneOf({"every", "keyframes", "keyframes_after_first_window"}));
     v.field("first_estimate_jacobians", first_estimate_jacobians,
             "auto | on | off (auto: on unless anchors move): marginalize at the blocks' "
             "first linearization point",

@@ -298,12 +298,15 @@ class SlidingWindowEstimator::Impl {
   void addOrdinaryFeatures(const FrameTracks& mature);
   bool solveAndRecover(double t);
 
-  // With solve_every_image off, an image that is no keyframe, promoted none and follows the
-  // last solved state directly is not solved (its observations leave with it at the next
-  // image). Not the default: the window's states then miss the pull of those observations
-  // before the marginalization linearizes at them (docs/sliding_window.md).
+  // Unless every image is solved (solve_images), an image that is no keyframe, promoted none
+  // and follows the last solved state directly is not solved (its observations leave with it
+  // at the next image). Not the default: the window's states then miss the pull of those
+  // observations before the marginalization linearizes at them, and from a prior tens of m/s
+  // off the window may never converge (docs/sliding_window.md, "Keyframe-only solves").
   bool predictsInsteadOfSolving(int promoted_before) const {
-    if (options_.solve_every_image || window_.newest().keyframe || promoted_ != promoted_before)
+    if (options_.solvesEveryImage() || window_.newest().keyframe || promoted_ != promoted_before)
+      return false;
+    if (options_.solve_images == "keyframes_after_first_window" && states_marginalized_ == 0)
       return false;
     if (!last_solved_ || window_.frames.size() < 2 ||
         window_.numKeyframes() > options_.window_size)
@@ -360,6 +363,7 @@ class SlidingWindowEstimator::Impl {
   std::optional<SolvedState> last_solved_;  // the newest state of the last solve
   int imu_gaps_ = 0, promoted_ = 0, range_lost_ = 0, repropagations_ = 0, dropped_ = 0;
   int dropped_observations_ = 0;
+  uint64_t states_marginalized_ = 0;
 };
 
 InputStatus SlidingWindowEstimator::Impl::addFrame(const FrameTracks& tracks) {
@@ -449,6 +453,7 @@ InputStatus SlidingWindowEstimator::Impl::addFrame(const FrameTracks& tracks) {
       const MarginalizationReport r =
           marginalizeOldest(window_, links_, factors_, options_, sensors_.camera.T_IC);
       marginalized += r.features;
+      ++states_marginalized_;
       moved += r.moved;
       prior_rank = r.prior_rank;
     } catch (const Error& e) {
@@ -606,7 +611,7 @@ bool SlidingWindowEstimator::Impl::solveAndRecover(double t) {
                                         return b.kind == BlockRef::Kind::kFeature;
                                       });
     // A feature the prior holds cannot go, but its observation by the newest state, which
-    // no prior holds, can: with keyframe-only solves (solve_every_image off) the newest state
+    // no prior holds, can: with keyframe-only solves (solve_images) the newest state
     // is predicted over up to keyframe_max_interval, and at 200-600 m a point near the image
     // border may fall behind that prediction.
     const bool newest_observation = invalid->type == WindowFactor::Type::kReprojection &&

@@ -12,8 +12,8 @@
 #include "core/so3.h"
 #include "test/backend_sliding/sliding_test_support.h"
 
-// The covariance the smoother reports for an image it does not solve (solve_every_image
-// off): its transition against numeric differentiation of the prediction, and the whole
+// The covariance the smoother reports for an image it does not solve (solve_images
+// keyframes): its transition against numeric differentiation of the prediction, and the whole
 // propagated covariance against the window's own recovery of the newest state tied to the
 // last solved one by the IMU factor alone.
 namespace sirvio {
@@ -88,7 +88,7 @@ TEST(PredictedCovariance, NoiseOnlyFromAnExactStateIsThePreintegrationCovariance
   EXPECT_NEAR(P(9, 9), wg * wg * pre.deltaTime(), 1e-20);
 }
 
-// On a 400 m flight with range features and solve_every_image off: at every image that is
+// On a 400 m flight with range features and solve_images keyframes: at every image that is
 // not solved and whose window kept the features of the last solve, the reported covariance
 // equals newestStateCovariance of that window with the newest state's observations removed
 // (so only its IMU link ties it in), computed by the staircase QR from scratch.
@@ -96,7 +96,7 @@ TEST(PredictedCovariance, AnUnsolvedImageReportsTheWindowsCovarianceOfItsPredict
   SensorOptions sensors;
   SlidingOptions options = test::testOptions();
   options.lrf_mode = "range_feature";
-  options.solve_every_image = false;
+  options.solve_images = "keyframes";
   SlidingWindowEstimator estimator(options, sensors);
   sim::SimulationStream stream(test::lowFlight(8.0), sensors, 31);
   std::mt19937_64 rng(31);

@@ -251,6 +251,55 @@ TEST(SlidingWindowEstimator, ANewestObservationOfAPriorFeatureBehindItsCameraIsD
   EXPECT_EQ(dropped_features, 0.0);
 }
 
+// solve_images keyframes_after_first_window: every image is solved until the first state
+// leaves the window, then only keyframes (and promotions); keyframes solves only those from
+// the start. The three modes on the same 8 s range-feature flight (seed 13).
+TEST(SlidingWindowEstimator, KeyframesAfterTheFirstWindowSolveEveryImageUntilAStateLeaves) {
+  const SensorOptions sensors;
+  struct Count {
+    int solved_before = 0, images_before = 0, solved_after = 0, images_after = 0;
+    double final_velocity_error = 0.0;
+  };
+  auto run = [&](const std::string& solve_images) {
+    SlidingOptions options = test::testOptions();
+    options.lrf_mode = "range_feature";
+    options.solve_images = solve_images;
+    SlidingWindowEstimator estimator(options, sensors);
+    sim::SimulationStream stream(test::lowFlight(8.0), sensors, 13);
+    std::mt19937_64 rng(13);
+    test::RunHooks hooks = test::perturbedPriorHooks(rng);
+    Count c;
+    hooks.on_frame = [&](const StateEstimate& est, const NavState& truth, const FrameTracks&) {
+      const WindowState& w = SlidingWindowAccess::window(estimator);
+      const bool solved = estimator.lastFrameDiagnostics().front().second > 0.0;
+      // The first state (image 1, or 0 before the first image) is still the oldest.
+      const bool before = w.frames.begin()->first <= 1;
+      (before ? c.images_before : c.images_after) += 1;
+      (before ? c.solved_before : c.solved_after) += solved ? 1 : 0;
+      c.final_velocity_error = test::stateError(est.state, truth).segment<3>(3).norm();
+    };
+    test::run(stream, estimator, hooks);
+    EXPECT_FALSE(estimator.status().diverged()) << estimator.status().reason;
+    std::printf("%s: %d of %d images solved before a state left, %d of %d after; final |dv| "
+                "%.3f m/s\n",
+                solve_images.c_str(), c.solved_before, c.images_before, c.solved_after,
+                c.images_after, c.final_velocity_error);
+    return c;
+  };
+  const Count every = run("every"), keyframes = run("keyframes"),
+              hybrid = run("keyframes_after_first_window");
+  ASSERT_GT(every.images_before, 20);
+  ASSERT_GT(every.images_after, 20);
+  EXPECT_EQ(every.solved_before + every.solved_after, every.images_before + every.images_after);
+  EXPECT_LT(keyframes.solved_before, keyframes.images_before / 2);
+  EXPECT_EQ(hybrid.solved_before, hybrid.images_before);
+  EXPECT_LT(hybrid.solved_after, hybrid.images_after / 2);
+  // The last image is reported from the last keyframe's solution carried by the IMU: on a
+  // short flight it ends where solving every image ends (0.592, 0.597, 0.598 m/s).
+  EXPECT_NEAR(keyframes.final_velocity_error, every.final_velocity_error, 0.05);
+  EXPECT_NEAR(hybrid.final_velocity_error, every.final_velocity_error, 0.05);
+}
+
 TEST(SlidingWindowEstimator, AFeatureWithoutDepthInformationLeavesTheWindow) {
   const FaultRun run = runWithFault({false, true});
   ASSERT_FALSE(run.diverged) << run.reason;
