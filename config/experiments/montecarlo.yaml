@@ -23,3 +23,7 @@ sliding:
   # Solves bounded by iterations only: the default 0.05 s wall-clock budget per solve makes
   # the smoother's numbers depend on the machine's load (docs/results.md, reproducibility).
   max_solver_time: 1000
+  # Every image until the first state leaves the window (the first 20 s at 12 km), then
+  # keyframes only: on the 100 feature descents the same errors and NEES as solving every
+  # image, at an eighth of the smoothers' CPU (docs/sliding_window.md, "Keyframe-only solves").
+  solve_images: keyframes_after_first_window
