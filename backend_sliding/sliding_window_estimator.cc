@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -326,7 +327,10 @@ class SlidingWindowEstimator::Impl {
     }
     estimate_.state = window_.newest().navState();
     estimate_.covariance = P;
+    int range_features = 0;
+    for (const auto& [track, f] : window_.features) range_features += f.is_range_feature ? 1 : 0;
     set("features", window_.features.size());
+    set("range_features", range_features);
     return true;
   }
 
