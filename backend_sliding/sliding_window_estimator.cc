@@ -327,10 +327,8 @@ class SlidingWindowEstimator::Impl {
     }
     estimate_.state = window_.newest().navState();
     estimate_.covariance = P;
-    int range_features = 0;
-    for (const auto& [track, f] : window_.features) range_features += f.is_range_feature ? 1 : 0;
     set("features", window_.features.size());
-    set("range_features", range_features);
+    set("range_features", window_.numRangeFeatures());
     return true;
   }
 
@@ -687,11 +685,9 @@ bool SlidingWindowEstimator::Impl::solveAndRecover(double t) {
   set("solve_ms", msSince(t0));
   VLOG(1) << "sliding: t " << t << " " << summary.BriefReport();
 
-  int range_features = 0;
-  for (const auto& [track, f] : window_.features) range_features += f.is_range_feature ? 1 : 0;
   set("window_states", window_.frames.size());
   set("features", window_.features.size());
-  set("range_features", range_features);
+  set("range_features", window_.numRangeFeatures());
   set("factors", factors_.size());
   set("reprojection_factors", counts.reprojection);
   set("range_factors", counts.range_feature);

@@ -87,4 +87,10 @@ int WindowState::numKeyframes() const {
   return n;
 }
 
+int WindowState::numRangeFeatures() const {
+  int n = 0;
+  for (const auto& [track, f] : features) n += f.is_range_feature ? 1 : 0;
+  return n;
+}
+
 }  // namespace sirvio

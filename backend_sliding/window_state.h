@@ -133,6 +133,7 @@ struct WindowState {
   const WindowFrame& newest() const { return frames.rbegin()->second; }
   WindowFrame& newest() { return frames.rbegin()->second; }
   int numKeyframes() const;
+  int numRangeFeatures() const;
 };
 
 }  // namespace sirvio
