@@ -79,9 +79,17 @@ void rasterizeTriangles(const std::vector<ScreenVertex>& vertices,
       double* iz_row = &buffer->inv_z[buffer->index(0, v)];
       // Weights step by (au, bu, cu) along the row.
       double wa = au * u0 + av * v + a0, wb = bu * u0 + bv * v + b0, wc = cu * u0 + cv * v + c0;
+      // Each weight is monotone along the row (rounding is monotone, so w + au never
+      // crosses w in the other direction), so the inside pixels are one run: the first
+      // outside pixel after it ends the row, with the same bits as testing the rest.
+      bool entered = false;
       for (int u = u0; u <= u1; ++u, wa += au, wb += bu, wc += cu) {
         const bool inside = (wa >= -kEdgeSlack) & (wb >= -kEdgeSlack) & (wc >= -kEdgeSlack);
-        if (!inside) continue;
+        if (!inside) {
+          if (entered) break;
+          continue;
+        }
+        entered = true;
         const double iz = wa * a.inv_z + wb * b.inv_z + wc * c.inv_z;
         if (!(iz > iz_row[u])) continue;
         iz_row[u] = iz;
