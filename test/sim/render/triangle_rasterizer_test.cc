@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 namespace sirvio::sim {
@@ -110,6 +112,89 @@ TEST(TriangleRasterizer, RowBandsGiveTheSameBufferAsOnePass) {
   for (size_t k = 0; k < whole.inv_z.size(); ++k)
     if (whole.inv_z[k] > 0.0) {
       EXPECT_EQ(whole.nz[k], bands.nz[k]);
+    }
+}
+
+// The inside test at every pixel centre of the bounding box, with the weights stepped along
+// the row as rasterizeTriangles steps them: what the rasterizer's early end of a row must
+// reproduce bit for bit.
+SurfaceBuffer drawnByTestingTheWholeBox(const std::vector<ScreenVertex>& v,
+                                        const std::vector<std::array<uint32_t, 3>>& tris, int w,
+                                        int h) {
+  SurfaceBuffer b(w, h);
+  auto edge = [](const ScreenVertex& a, const ScreenVertex& c, double u, double y) {
+    return (c.u - a.u) * (y - a.v) - (c.v - a.v) * (u - a.u);
+  };
+  for (const auto& t : tris) {
+    const ScreenVertex &A = v[t[0]], &B = v[t[1]], &C = v[t[2]];
+    const double area = edge(A, B, C.u, C.v);
+    if (!(std::fabs(area) > 1e-12)) continue;
+    const double inv_area = 1.0 / area;
+    auto weight = [&](const ScreenVertex& p, const ScreenVertex& q, double* du, double* dv,
+                      double* w0) {
+      *du = -(q.v - p.v) * inv_area;
+      *dv = (q.u - p.u) * inv_area;
+      *w0 = ((q.v - p.v) * p.u - (q.u - p.u) * p.v) * inv_area;
+    };
+    double au, av, a0, bu, bv, b0, cu, cv, c0;
+    weight(B, C, &au, &av, &a0);
+    weight(C, A, &bu, &bv, &b0);
+    weight(A, B, &cu, &cv, &c0);
+    const int u0 = std::max(0, static_cast<int>(std::ceil(std::min({A.u, B.u, C.u}))));
+    const int u1 = std::min(w - 1, static_cast<int>(std::floor(std::max({A.u, B.u, C.u}))));
+    const int y0 = std::max(0, static_cast<int>(std::ceil(std::min({A.v, B.v, C.v}))));
+    const int y1 = std::min(h - 1, static_cast<int>(std::floor(std::max({A.v, B.v, C.v}))));
+    for (int y = y0; y <= y1; ++y) {
+      double wa = au * u0 + av * y + a0, wb = bu * u0 + bv * y + b0, wc = cu * u0 + cv * y + c0;
+      for (int u = u0; u <= u1; ++u, wa += au, wb += bu, wc += cu) {
+        if (!(wa >= -1e-9 && wb >= -1e-9 && wc >= -1e-9)) continue;
+        const double iz = wa * A.inv_z + wb * B.inv_z + wc * C.inv_z;
+        const size_t k = b.index(u, y);
+        if (!(iz > b.inv_z[k])) continue;
+        b.inv_z[k] = iz;
+        b.nz[k] = static_cast<float>(wa * A.nz + wb * B.nz + wc * C.nz);
+      }
+    }
+  }
+  return b;
+}
+
+TEST(TriangleRasterizer, EndingARowAfterItsInsideRunDrawsWhatTestingTheWholeBoxDraws) {
+  // Slivers (the rows a row's early end skips are long there), small mesh-sized triangles,
+  // and triangles whose vertices sit on pixel centres, so edges run through them.
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> pos(-5, 85), small(-2.5, 2.5), depth(0.01, 1.0);
+  std::vector<ScreenVertex> v;
+  std::vector<std::array<uint32_t, 3>> tris;
+  auto add = [&](ScreenVertex a, ScreenVertex b, ScreenVertex c) {
+    const uint32_t n = static_cast<uint32_t>(v.size());
+    v.insert(v.end(), {a, b, c});
+    tris.push_back({n, n + 1, n + 2});
+  };
+  for (int t = 0; t < 400; ++t) {
+    const double x = pos(rng), y = pos(rng), dx = pos(rng) - x, dy = pos(rng) - y;
+    const double wide = 0.02 + 0.5 * depth(rng);
+    add(vertex(x, y, depth(rng), 0.1f), vertex(x + dx, y + dy, depth(rng), 0.2f),
+        vertex(x + dx + wide * dy / 40, y + dy - wide * dx / 40, depth(rng), 0.3f));
+  }
+  for (int t = 0; t < 2000; ++t) {
+    const double x = pos(rng), y = pos(rng);
+    add(vertex(x, y, depth(rng), 0.4f), vertex(x + small(rng), y + small(rng), depth(rng), 0.5f),
+        vertex(x + small(rng), y + small(rng), depth(rng), 0.6f));
+  }
+  for (int t = 0; t < 200; ++t) {
+    const double x = std::round(pos(rng)), y = std::round(pos(rng));
+    add(vertex(x, y, depth(rng), 0.7f), vertex(x + std::round(pos(rng) / 8), y, depth(rng), 0.8f),
+        vertex(x, y + std::round(pos(rng) / 8), depth(rng), 0.9f));
+  }
+  SurfaceBuffer drawn(80, 80);
+  rasterizeTriangles(v, tris, 0, 80, &drawn);
+  const SurfaceBuffer expected = drawnByTestingTheWholeBox(v, tris, 80, 80);
+  EXPECT_GT(covered(drawn), 4000);
+  EXPECT_EQ(drawn.inv_z, expected.inv_z);
+  for (size_t k = 0; k < drawn.inv_z.size(); ++k)
+    if (drawn.inv_z[k] > 0.0) {
+      EXPECT_EQ(drawn.nz[k], expected.nz[k]) << k;
     }
 }
 
