@@ -150,14 +150,15 @@ std::vector<Node> selectPatches(const View& view, const ViewMeshOptions& options
   return leaves;
 }
 
+// Vertices and triangles of consecutive patches, indices into its own vertices.
 struct PatchMesh {
   std::vector<ScreenVertex> vertices;
-  std::vector<std::array<uint32_t, 3>> triangles;  // local indices
+  std::vector<std::array<uint32_t, 3>> triangles;
 };
 
-PatchMesh meshPatch(const View& view, const Node& n,
-                    const std::unordered_map<uint64_t, int>& leaf_cells) {
-  PatchMesh mesh;
+// Appends the patch of leaf n to `mesh`.
+void meshPatch(const View& view, const Node& n,
+               const std::unordered_map<uint64_t, int>& leaf_cells, PatchMesh& mesh) {
   const int P = n.cells;
   // Vertex (a, b) sits at the root origin plus integer multiples of the cell, so a neighbour
   // of the same level and cell count computes the bits of a shared vertex identically.
@@ -190,17 +191,17 @@ PatchMesh meshPatch(const View& view, const Node& n,
                                static_cast<int>(count));
   thread_local std::vector<Eigen::Vector3d> points;
   points.resize(count);
-  // Room for the skirts and every triangle up front: no reallocation while the patch grows.
-  mesh.vertices.reserve(count + 4 * static_cast<size_t>(P + 1));
-  mesh.triangles.reserve(2 * static_cast<size_t>(P) * P + 8 * static_cast<size_t>(P));
-  mesh.vertices.resize(count);
+  // Indices below are the patch's own, from `base` on in the mesh.
+  const uint32_t base = static_cast<uint32_t>(mesh.vertices.size());
+  mesh.vertices.resize(base + count);
+  ScreenVertex* grid = &mesh.vertices[base];
   for (size_t k = 0; k < count; ++k) {
     points[k] = Eigen::Vector3d(xs[k], ys[k], samples[k].height);
-    mesh.vertices[k] = view.project(points[k], samples[k].normal);
+    grid[k] = view.project(points[k], samples[k].normal);
   }
-  auto valid = [&](uint32_t k) { return mesh.vertices[k].inv_z > 0.0; };
+  auto valid = [&](uint32_t k) { return mesh.vertices[base + k].inv_z > 0.0; };
   auto addTriangle = [&](uint32_t a, uint32_t b, uint32_t c) {
-    if (valid(a) && valid(b) && valid(c)) mesh.triangles.push_back({a, b, c});
+    if (valid(a) && valid(b) && valid(c)) mesh.triangles.push_back({base + a, base + b, base + c});
   };
   for (int b = 0; b < P; ++b)
     for (int a = 0; a < P; ++a) {
@@ -221,10 +222,11 @@ PatchMesh meshPatch(const View& view, const Node& n,
     if (view.nodeBox(n.level, ni, nj).isEmpty()) continue;
     const auto neighbour = leaf_cells.find(key(n.level, ni, nj));
     if (neighbour != leaf_cells.end() && neighbour->second == P) continue;
-    const uint32_t first = static_cast<uint32_t>(mesh.vertices.size());
+    const uint32_t first = static_cast<uint32_t>(mesh.vertices.size() - base);
     for (int t = 0; t <= P; ++t) {
       const size_t k = static_cast<size_t>(e.b0 + t * e.db) * row + (e.a0 + t * e.da);
-      const ScreenVertex& top = mesh.vertices[k];
+      // A copy: the push_back below may move the vertices.
+      const ScreenVertex top = mesh.vertices[base + k];
       mesh.vertices.push_back(view.project(points[k] - Eigen::Vector3d(0, 0, kSkirtCells * cell),
                                            Eigen::Vector3d(top.nx, top.ny, top.nz)));
     }
@@ -235,7 +237,6 @@ PatchMesh meshPatch(const View& view, const Node& n,
       addTriangle(k0, first + t + 1, first + t);
     }
   }
-  return mesh;
 }
 
 }  // namespace
@@ -260,34 +261,43 @@ TerrainViewMesh TerrainViewMesh::build(const Terrain& terrain, const PinholeCame
   leaf_cells.reserve(2 * leaves.size());
   for (const Node& n : leaves) leaf_cells.emplace(key(n.level, n.i, n.j), n.cells);
 
-  std::vector<PatchMesh> meshes(leaves.size());
-  auto work = [&](int t, int stride) {
-    for (size_t k = t; k < leaves.size(); k += stride)
-      meshes[k] = meshPatch(view, leaves[k], leaf_cells);
+  // Thread t meshes the leaves [t·n/T, (t+1)·n/T) in order into its own part; the parts,
+  // joined in order, are the mesh whatever T is. One thread writes the mesh itself.
+  const size_t n = leaves.size();
+  const int pool_size = std::max(1, std::min<int>(threads, static_cast<int>(n)));
+  std::vector<PatchMesh> parts(pool_size);
+  auto work = [&](int t) {
+    PatchMesh& part = parts[t];
+    const size_t begin = t * n / pool_size, end = (t + 1) * n / pool_size;
+    // Room for the patches' grids and two skirts each: few parts grow past it.
+    size_t cells = 0, vertices = 0;
+    for (size_t k = begin; k < end; ++k) {
+      const size_t P = static_cast<size_t>(leaves[k].cells);
+      cells += P * P;
+      vertices += (P + 1) * (P + 3);
+    }
+    part.vertices.reserve(vertices);
+    part.triangles.reserve(2 * cells + 4 * (vertices - cells));
+    for (size_t k = begin; k < end; ++k) meshPatch(view, leaves[k], leaf_cells, part);
   };
-  const int pool_size = std::max(1, std::min<int>(threads, static_cast<int>(leaves.size())));
   if (pool_size == 1) {
-    work(0, 1);
+    work(0);
   } else {
     std::vector<std::thread> pool;
-    for (int t = 0; t < pool_size; ++t) pool.emplace_back(work, t, pool_size);
+    for (int t = 0; t < pool_size; ++t) pool.emplace_back(work, t);
     for (auto& th : pool) th.join();
   }
 
   TerrainViewMesh mesh;
-  mesh.patches_ = static_cast<int>(leaves.size());
-  size_t nv = 0, nt = 0;
-  for (const PatchMesh& m : meshes) {
-    nv += m.vertices.size();
-    nt += m.triangles.size();
-  }
-  mesh.vertices_.reserve(nv);
-  mesh.triangles_.reserve(nt);
-  for (const PatchMesh& m : meshes) {
+  mesh.patches_ = static_cast<int>(n);
+  mesh.vertices_ = std::move(parts[0].vertices);
+  mesh.triangles_ = std::move(parts[0].triangles);
+  for (int t = 1; t < pool_size; ++t) {
     const uint32_t offset = static_cast<uint32_t>(mesh.vertices_.size());
-    mesh.vertices_.insert(mesh.vertices_.end(), m.vertices.begin(), m.vertices.end());
-    for (const auto& t : m.triangles)
-      mesh.triangles_.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+    mesh.vertices_.insert(mesh.vertices_.end(), parts[t].vertices.begin(),
+                          parts[t].vertices.end());
+    for (const auto& tri : parts[t].triangles)
+      mesh.triangles_.push_back({tri[0] + offset, tri[1] + offset, tri[2] + offset});
   }
   return mesh;
 }
