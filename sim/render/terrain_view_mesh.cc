@@ -14,8 +14,11 @@ constexpr double kNearPlane = 0.1;  // m: vertices closer to the camera plane ar
 constexpr int kMaxLevel = 28;       // quadtree depth limit (keys hold 29-bit indices)
 constexpr double kMinCell = 1e-3;   // m: no mesh cell is refined below this
 // Skirt depth in cells of the patch: deeper than any height difference between a patch
-// edge and a neighbour's edge of another level (an interpolation error of a cell or two).
-constexpr double kSkirtCells = 8.0;
+// edge and a neighbour's edge of another level (an interpolation error of the band-limited
+// surface, under half a cell: on 105 canyon views from 40 m to 12 km, tilted up to 69°,
+// half-cell skirts close every crack that quarter-cell ones leave, docs/sim.md). Four times
+// that; a deeper skirt only adds pixels for the z-buffer to reject.
+constexpr double kSkirtCells = 2.0;
 
 struct Node {
   int level;
